@@ -83,7 +83,8 @@ class Study:
         for m in methods:
             resolve(profile, m, envs[0], 0)
         self.profile = profile
-        self.out = Path(out)
+        # absolute, so that a worker started elsewhere (a Ray node) writes in the same place
+        self.out = Path(out).absolute()
         self.seed = seed
         self.specs = [
             RunSpec(env, m, r, run_seed(seed, env, m, r),
@@ -96,8 +97,10 @@ class Study:
         return self.out / "results.csv"
 
     def _record(self) -> dict[str, Any]:
-        return {"profile": self.profile, "seed": self.seed,
-                "runs": [asdict(s) for s in self.specs]}
+        """What identifies the study; run folders relative to it, so that it can be moved."""
+        runs = [{**asdict(s), "folder": str(Path(s.folder).relative_to(self.out))}
+                for s in self.specs]
+        return {"profile": self.profile, "seed": self.seed, "runs": runs}
 
     def prepare(self, resume: bool) -> None:
         """Write ``study.json``, or check that an existing study is the same one."""

@@ -5,7 +5,8 @@ literal reading of ``shared/spec/decisions.md``; every assumption is a named opt
 on construction (an unknown option or an impossible value raises ``ValueError`` naming it).
 ``docs/model.md`` explains each option and the decision it follows.
 
-Named *model readings* (``MODELS``) are sets of options: ``literal`` is the defaults.
+Named *model readings* (``MODELS``) are sets of options: ``literal`` is the defaults,
+``plausible`` the supported departures of ``docs/model.md`` (Model readings).
 """
 
 from __future__ import annotations
@@ -188,7 +189,10 @@ def _check_type(name: str, value: Any, default: Any) -> None:
         raise ValueError(f"task option {name} must be {kind}, got {value!r}")
 
 
-#: Named model readings: option sets on top of the defaults (issue 5 adds the supported one).
+#: Named model readings: option sets on top of the defaults. ``plausible`` is the smallest set
+#: of departures with which both methods beat the random floor in environments 1 and 6
+#: (``docs/results/readings/``): a wrapping arena and Gaussian motor noise.
 MODELS: dict[str, dict[str, Any]] = {
     "literal": {},
+    "plausible": {"walls": "torus", "motor_noise": 0.005},
 }

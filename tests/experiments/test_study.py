@@ -24,6 +24,14 @@ def table(rows):
     return [{k: r[k] for k in SEEDED} for r in rows]
 
 
+class Refuse:
+    """An executor that fails if it is given any run to do."""
+
+    def run(self, fn, items, shared):
+        assert items == []  # nothing left to do
+        return iter(())
+
+
 def test_serial_and_process_pool_give_the_same_results(tmp_path):
     serial = study(tmp_path / "serial").execute(SerialExecutor())
     pooled = study(tmp_path / "pool").execute(ProcessExecutor(2))
@@ -34,18 +42,19 @@ def test_serial_and_process_pool_give_the_same_results(tmp_path):
 
 def test_resume_skips_finished_runs(tmp_path):
     first = study(tmp_path).execute(SerialExecutor())
-
-    class Refuse:
-        def run(self, fn, items, shared):
-            assert items == []  # nothing left to do
-            return iter(())
-
     again = study(tmp_path).execute(Refuse(), resume=True)
     assert table(again) == table(first)
     with pytest.raises(ValueError, match="already holds a study"):
         study(tmp_path).execute(SerialExecutor())
     with pytest.raises(ValueError, match="another study"):
         study(tmp_path, runs=3).execute(SerialExecutor(), resume=True)
+
+
+def test_a_moved_study_resumes_where_it_lies(tmp_path, monkeypatch):
+    first = study(tmp_path / "here", runs=1).execute(SerialExecutor())
+    (tmp_path / "here").rename(tmp_path / "there")
+    monkeypatch.chdir(tmp_path)  # and named by a relative path
+    assert table(study("there", runs=1).execute(Refuse(), resume=True)) == table(first)
 
 
 def test_run_seeds_differ_per_cell_and_repeat():

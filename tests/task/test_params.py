@@ -1,0 +1,36 @@
+"""Task parameters: defaults, named model readings, validation."""
+
+import pytest
+
+from conevo.task.params import MODELS, TaskParams
+
+
+def test_literal_is_the_defaults():
+    assert TaskParams.from_model("literal") == TaskParams()
+    assert TaskParams().walls == "clamp" and TaskParams().motor_noise == 0.0
+
+
+def test_plausible_departs_from_literal_only_in_its_options():
+    literal, plausible = TaskParams().to_dict(), TaskParams.from_model("plausible").to_dict()
+    changed = {k for k in literal if literal[k] != plausible[k]}
+    assert changed == set(MODELS["plausible"]) | {"model"}
+    assert plausible["walls"] == "torus" and plausible["motor_noise"] > 0
+    # the reported fitness stays the paper's: no shaping in the preset
+    assert plausible["delivery_credit"] == 0.0
+
+
+def test_options_override_a_preset():
+    p = TaskParams.from_model("plausible", motor_noise=0.0)
+    assert p.motor_noise == 0.0 and p.walls == "torus" and p.model == "plausible"
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: TaskParams.from_model("generous"), "unknown model 'generous'"),
+    (lambda: TaskParams.from_model("literal", wings=2), "unknown task option 'wings'"),
+    (lambda: TaskParams(walls="round"), "walls"),
+    (lambda: TaskParams(motor_noise=-0.1), "motor_noise"),
+    (lambda: TaskParams.from_model("plausible", wall_sensing=True), "wall_sensing"),
+])
+def test_bad_options_name_the_culprit(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
