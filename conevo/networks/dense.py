@@ -159,8 +159,11 @@ class DenseNets:
         n, _, h = nets.w_in.shape
         o = nets.w_out.shape[2]
         if (nets.w_ctx.shape[0], nets.w_ctx.shape[2]) != (n, h) or nets.b_hid.shape != (n, h) \
-                or nets.w_out.shape[:2] != (n, h) or nets.b_out.shape != (n, o):
+                or nets.w_out.shape[:2] != (n, h) or nets.b_out.shape != (n, o) \
+                or nets.w_ctx.shape[1] not in (0, h):
             raise ValueError("dense network arrays have inconsistent shapes")
+        if not nets.slope > 0:
+            raise ValueError(f"dense network slope must be > 0, got {nets.slope}")
         return nets
 
 

@@ -188,9 +188,13 @@ class GraphNets:
         ok = (
             nets.order.shape[1] + 1 == nets.in_start.shape[1]
             and nets.in_src.shape == nets.in_w.shape
-            and (nets.n_compute <= nets.order.shape[1]).all()
-            and (nets.order < nets.n_slots).all() and (nets.in_src < nets.n_slots).all()
-            and (nets.in_start <= nets.in_src.shape[1]).all()
+            and nets.n_slots >= nets.n_inputs + 1 + nets.n_outputs
+            and (nets.n_compute >= 0).all() and (nets.n_compute <= nets.order.shape[1]).all()
+            and (nets.order >= 0).all() and (nets.order < nets.n_slots).all()
+            and (nets.in_src >= 0).all() and (nets.in_src < nets.n_slots).all()
+            and (nets.in_start >= 0).all() and (nets.in_start <= nets.in_src.shape[1]).all()
+            and (np.diff(nets.in_start, axis=1) >= 0).all()
+            and nets.slope > 0
         )
         if not ok:
             raise ValueError("graph network arrays have inconsistent shapes or indices")

@@ -110,5 +110,18 @@ def test_batches_round_trip_through_arrays():
     bad["in_src"] = bad["in_src"] + 100
     with pytest.raises(ValueError, match="indices"):
         load_nets(bad)
+    for key, value in (("in_src", -1), ("order", -3), ("n_slots", 2)):
+        bad = graphs.arrays()
+        bad[key] = np.full_like(bad[key], value)
+        with pytest.raises(ValueError, match="indices"):
+            load_nets(bad)
+    bad = dense.arrays()
+    bad["w_ctx"] = np.zeros((2, 2, 3))  # a context must have one weight per hidden unit
+    with pytest.raises(ValueError, match="shapes"):
+        load_nets(bad)
+    bad = dense.arrays()
+    bad["slope"] = np.array(0.0)
+    with pytest.raises(ValueError, match="slope"):
+        load_nets(bad)
     with pytest.raises(ValueError, match="kind"):
         load_nets({"kind": np.array("pickle")})
