@@ -15,6 +15,7 @@ Every value is a mean normalised team fitness (lambda = 0) over ``eval_lifetimes
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -35,43 +36,54 @@ from conevo.task.trials import Trials
 FLOOR_TEAMS = 20
 
 
-def homogeneous_control(cfg: RunConfig, run_folder: Path) -> dict[str, Any]:
-    """The homogeneous re-run of one CONE-2 run's fittest team (written next to it)."""
-    path = run_folder / "homogeneous.json"
+def _once(path: Path, compute: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+    """The result stored at ``path``, or ``compute()`` stored there first (so a re-run of a
+    study, or of its report, evaluates each control once)."""
     if path.exists():
         return load_json(path)
-    team = load_team(run_folder / "fittest_team.npz")
-    rng = stream(cfg.seed, 3)
-    pick = int(rng.integers(team.team.size))
-    rows = np.full(team.team.size, team.team[pick])
-    out = evaluate_team(cfg, team.nets, rows, cfg.eval_lifetimes, rng)
-    result = {"env": cfg.env, "seed": cfg.seed, "controller": pick,
-              "team_size": int(rows.size), **outcome_summary(out, int(rows.size))}
+    result = compute()
     save_json(path, result)
     return result
+
+
+def homogeneous_control(cfg: RunConfig, run_folder: Path) -> dict[str, Any]:
+    """The homogeneous re-run of one CONE-2 run's fittest team (written next to it)."""
+
+    def compute() -> dict[str, Any]:
+        team = load_team(run_folder / "fittest_team.npz")
+        rng = stream(cfg.seed, 3)
+        pick = int(rng.integers(team.team.size))
+        rows = np.full(team.team.size, team.team[pick])
+        out = evaluate_team(cfg, team.nets, rows, cfg.eval_lifetimes, rng)
+        return {"env": cfg.env, "seed": cfg.seed, "controller": pick,
+                "team_size": int(rows.size), **outcome_summary(out, int(rows.size))}
+
+    return _once(run_folder / "homogeneous.json", compute)
 
 
 def random_floor(cfg: RunConfig, folder: Path, seed: int) -> dict[str, Any]:
     """Random-controller teams in ``cfg.env``: the fitness evolution must beat."""
-    path = folder / f"floor_env{cfg.env:02d}.json"
-    if path.exists():
-        return load_json(path)
-    rng = np.random.default_rng(np.random.SeedSequence([seed, cfg.env, 7]))
-    env, nets, trials = random_team_batch(cfg.task, cfg.env, FLOOR_TEAMS, cfg.max_robots,
-                                          cfg.eval_lifetimes, rng)
-    values = engine.simulate(cfg.task, env, nets, trials).team_fitness.mean(axis=1)
-    result = {"env": cfg.env, "robots": cfg.max_robots, "teams": FLOOR_TEAMS,
-              "lifetimes": cfg.eval_lifetimes, "team_fitness": float(values.mean()),
-              "team_fitness_per_team": values.tolist()}
-    save_json(path, result)
-    return result
+
+    def compute() -> dict[str, Any]:
+        rng = np.random.default_rng(np.random.SeedSequence([seed, cfg.env, 7]))
+        env, nets, trials = random_team_batch(cfg.task, cfg.env, FLOOR_TEAMS, cfg.max_robots,
+                                              cfg.eval_lifetimes, rng)
+        values = engine.simulate(cfg.task, env, nets, trials).team_fitness.mean(axis=1)
+        return {"env": cfg.env, "robots": cfg.max_robots, "teams": FLOOR_TEAMS,
+                "lifetimes": cfg.eval_lifetimes, "team_fitness": float(values.mean()),
+                "team_fitness_per_team": values.tolist()}
+
+    return _once(folder / f"floor_env{cfg.env:02d}.json", compute)
 
 
 def scripted_ceiling(cfg: RunConfig, folder: Path, seed: int) -> dict[str, Any]:
     """The scripted team in ``cfg.env``: what the rules allow within a lifetime."""
-    path = folder / f"ceiling_env{cfg.env:02d}.json"
-    if path.exists():
-        return load_json(path)
+    return _once(folder / f"ceiling_env{cfg.env:02d}.json",
+                 lambda: _scripted(cfg, seed))
+
+
+def _scripted(cfg: RunConfig, seed: int) -> dict[str, Any]:
+    """The scripted team on fresh lifetimes, or why it cannot run under this reading."""
     env = get_environment(cfg.env)
     result: dict[str, Any] = {"env": cfg.env, "robots": cfg.max_robots,
                               "lifetimes": cfg.eval_lifetimes}
@@ -85,7 +97,6 @@ def scripted_ceiling(cfg: RunConfig, folder: Path, seed: int) -> dict[str, Any]:
         result.update(team_fitness=float(out.team_fitness.mean()),
                       team_fitness_per_lifetime=out.team_fitness[0].tolist(),
                       steps=out.steps[0].tolist())
-    save_json(path, result)
     return result
 
 
