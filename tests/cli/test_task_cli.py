@@ -1,6 +1,8 @@
 """The task commands: output shapes, and one-line errors with exit code 2."""
 
 import json
+import subprocess
+import sys
 
 import pytest
 
@@ -11,6 +13,16 @@ def test_envs_json(conevo):
     assert code == 0 and len(rows) == 10
     assert rows[8] == {"id": 9, "schema": "CBCBBBBBBB", "blocks": {"A": 0, "B": 8, "C": 2},
                        "r_max": 60.0}
+
+
+def test_a_reader_that_goes_away_is_no_error():
+    # the pipe is closed before the command writes, as with `conevo envs --json | head -0`
+    proc = subprocess.Popen(
+        [sys.executable, "-c", "from conevo.cli import main; raise SystemExit(main("
+         "['envs', '--json']))"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read().decode()
+    assert proc.wait() == 141 and "Traceback" not in err, err
 
 
 def test_simulate_scripted_json_and_gif(conevo, tmp_path):
