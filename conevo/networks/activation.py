@@ -64,3 +64,11 @@ def sigmoid(z: float, slope: float) -> float:
 def sigmoid_ufunc(z, slope):  # pragma: no cover - compiled
     """Element-wise :func:`sigmoid` for NumPy code: the same bits as the compiled scalar."""
     return 1.0 / (1.0 + exp_clamped(-slope * z))
+
+
+def check_slope(slope: float, what: str) -> float:
+    """``slope`` if it is a finite positive number, else a ``ValueError`` naming ``what``
+    (at zero, below or at infinity every unit becomes a constant or a step)."""
+    if not (math.isfinite(slope) and slope > 0):
+        raise ValueError(f"{what} must be a positive number, got {slope!r}")
+    return slope

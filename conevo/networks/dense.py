@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from conevo.networks.activation import sigmoid, sigmoid_ufunc
+from conevo.networks.activation import check_slope, sigmoid, sigmoid_ufunc
 
 
 @dataclass(frozen=True)
@@ -41,8 +41,7 @@ class DenseLayout:
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or value < 1:
                 raise ValueError(f"DenseLayout.{name} must be a positive integer, got {value!r}")
-        if not np.isfinite(self.slope) or self.slope <= 0:
-            raise ValueError(f"DenseLayout.slope must be a positive number, got {self.slope!r}")
+        check_slope(self.slope, "DenseLayout.slope")
 
     @property
     def neuron_genes(self) -> int:
@@ -162,8 +161,7 @@ class DenseNets:
                 or nets.w_out.shape[:2] != (n, h) or nets.b_out.shape != (n, o) \
                 or nets.w_ctx.shape[1] not in (0, h):
             raise ValueError("dense network arrays have inconsistent shapes")
-        if not nets.slope > 0:
-            raise ValueError(f"dense network slope must be > 0, got {nets.slope}")
+        check_slope(nets.slope, "dense network slope")
         return nets
 
 

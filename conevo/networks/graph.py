@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from conevo.networks.activation import sigmoid
+from conevo.networks.activation import check_slope, sigmoid
 
 
 @dataclass(frozen=True)
@@ -194,10 +194,10 @@ class GraphNets:
             and (nets.in_src >= 0).all() and (nets.in_src < nets.n_slots).all()
             and (nets.in_start >= 0).all() and (nets.in_start <= nets.in_src.shape[1]).all()
             and (np.diff(nets.in_start, axis=1) >= 0).all()
-            and nets.slope > 0
         )
         if not ok:
             raise ValueError("graph network arrays have inconsistent shapes or indices")
+        check_slope(nets.slope, "graph network slope")
         return nets
 
 
