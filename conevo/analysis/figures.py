@@ -2,8 +2,9 @@
 
 * :func:`figure4_png`: the paper's Figure 4, mean normalised team fitness per environment for
   CONE-2, NEAT and the homogeneous control, error bars +- one sample standard deviation over
-  runs (decisions I2), with the random-team floor and the scripted ceiling of each environment
-  drawn as short reference lines across its group of bars.
+  runs (decisions I2), with the random-team floor, the solo ceiling (1-robot joins only) and
+  the scripted ceiling of each environment drawn as short reference lines across its group of
+  bars.
 * :func:`curves_png`: per environment, the team fitness (normalised, lambda = 0) of the
   generation's best team over generations, mean +- sd over runs, both methods.
 * :func:`team_size_png`: per environment, the number of CONE-2 robots over generations,
@@ -50,15 +51,18 @@ def figure4_png(study: StudyResults) -> bytes:
         sds = np.nan_to_num(np.array([s[1] for s in stats]))
         ax.bar(x + (k - 1) * width, np.nan_to_num(means), width, yerr=sds, capsize=2,
                color=COLORS[series], label=LABELS[series], error_kw={"lw": 0.8})
-    for series, kind, style in ((study.floors, "random-team floor", "k-"),
-                                (study.ceilings, "scripted ceiling", "g--")):
+    for series, key, kind, color, style in (
+            (study.floors, "team_fitness", "random-team floor", "k", "-"),
+            (study.ceilings, "solo_ceiling", "solo ceiling (1-robot joins only)", "#9467bd",
+             ":"),
+            (study.ceilings, "team_fitness", "scripted ceiling", "g", "--")):
         labelled = False
         for i, env in enumerate(envs):
-            value = series.get(env, {}).get("team_fitness")
+            value = series.get(env, {}).get(key)
             if value is None:
                 continue
-            ax.plot([i - 1.5 * width, i + 1.5 * width], [value, value], style, lw=1.6,
-                    label=None if labelled else kind)
+            ax.plot([i - 1.5 * width, i + 1.5 * width], [value, value], color=color, ls=style,
+                    lw=1.6, label=None if labelled else kind)
             labelled = True
     ax.set_xticks(x, [str(e) for e in envs])
     ax.set_xlabel("environment")

@@ -31,6 +31,9 @@ METRIC_FIELDS = ("generation", "best_team_fitness", "team_size", "team_trials",
 #: Keys of ``final.json`` the analysis reads.
 FINAL_FIELDS = ("method", "env", "team_fitness", "team_size", "populations", "evaluations",
                 "robot_steps", "wall_s", "grips", "switches", "hold_steps")
+#: Cooperation keys of ``final.json`` (per-lifetime means of the fittest team's evaluation);
+#: absent from runs finished by a conevo that did not record cooperation.
+COOPERATION_FIELDS = ("cooperative_joins", "co_hold_steps", "cooperative_fitness")
 
 
 @dataclass(frozen=True)
@@ -49,6 +52,12 @@ class RunResult:
     def team_fitness(self) -> float:
         return float(self.final["team_fitness"])
 
+    def cooperation(self, key: str) -> float | None:
+        """A cooperation value of ``final.json`` (:data:`COOPERATION_FIELDS`); None when the
+        run was finished by a conevo that did not record cooperation."""
+        value = self.final.get(key)
+        return None if value is None else float(value)
+
 
 @dataclass(frozen=True)
 class StudyResults:
@@ -66,6 +75,12 @@ class StudyResults:
     @property
     def envs(self) -> list[int]:
         return sorted({e for e, _, _ in self.planned})
+
+    @property
+    def cooperation_recorded(self) -> bool:
+        """Whether every finished run and every random floor recorded cooperation."""
+        return all(r.cooperation("cooperative_joins") is not None for r in self.runs) and all(
+            "cooperative_joins_per_team" in f for f in self.floors.values())
 
     @property
     def methods(self) -> list[str]:
@@ -148,6 +163,9 @@ def _load_run(folder: Path, key: tuple[int, str, int]) -> RunResult:
         raise ValueError(f"{final_path} belongs to env {final['env']} {final['method']}, "
                          f"not to the run {key} of results.csv")
     _fitness(final, final_path)
+    for name in COOPERATION_FIELDS:
+        if name in final:
+            _number(final, name, final_path)
     homogeneous = None
     if key[1] == "cone2" and (folder / "homogeneous.json").exists():
         homogeneous = load_object(folder / "homogeneous.json", ("team_fitness",))
@@ -197,9 +215,14 @@ def load_object(path: Path, keys: tuple[str, ...] = ()) -> dict[str, Any]:
 
 def _fitness(obj: dict[str, Any], path: Path, missing_ok: bool = False) -> None:
     """Check that ``obj["team_fitness"]`` is a finite number (or null, where allowed)."""
-    value = obj["team_fitness"]
-    if value is None and missing_ok:
+    if obj["team_fitness"] is None and missing_ok:
         return
+    _number(obj, "team_fitness", path)
+
+
+def _number(obj: dict[str, Any], key: str, path: Path) -> None:
+    """Check that ``obj[key]`` is a finite number."""
+    value = obj[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or \
             not math.isfinite(value):
-        raise ValueError(f"damaged file {path}: team_fitness is not a number")
+        raise ValueError(f"damaged file {path}: {key} is not a number")

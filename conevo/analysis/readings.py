@@ -1,8 +1,12 @@
 """The readings sweep at a glance: ``readings.csv`` and a heat map, read from the sweep folder.
 
 For every reading x environment x method: the final team fitness of the runs (mean, sd, the
-fraction of runs above zero), the reading's random floor and scripted ceiling, and a one-sided
-Welch t-test of the runs against the floor's random teams (H1: evolved > random).
+fraction of runs above zero), the reading's random floor, solo ceiling and scripted ceiling,
+and a one-sided Welch t-test of the runs against the floor's random teams (H1: evolved >
+random); then the same for cooperation: cooperative joins per lifetime of the fittest teams
+(joins that required 2 or 3 robots), co-held block-steps per lifetime, the team fitness
+earned by cooperative joins, and the test of the joins against those of the random teams.
+Columns a sweep written before conevo recorded cooperation cannot fill are NaN.
 """
 
 from __future__ import annotations
@@ -14,12 +18,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
+from conevo.analysis.statistics import p_greater
 from conevo.storage import atomic_write, load_json
 
 COLUMNS = ("reading", "env", "method", "runs", "mean", "sd", "frac_positive", "random_floor",
-           "scripted_ceiling", "p_vs_floor", "evaluations", "wall_s")
+           "solo_ceiling", "scripted_ceiling", "p_vs_floor", "cooperative_joins",
+           "co_hold_steps", "cooperative_fitness", "floor_cooperative_joins",
+           "p_cooperation_vs_floor", "evaluations", "wall_s")
 
 
 def _json(path: Path) -> dict[str, Any] | None:
@@ -33,15 +39,6 @@ def _rows(path: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-def p_greater(values: np.ndarray, floor: np.ndarray) -> float:
-    """One-sided Welch t-test p-value of ``values > floor`` (NaN when undefined)."""
-    if len(values) < 2 or len(floor) < 2:
-        return math.nan
-    if np.ptp(values) == 0 and np.ptp(floor) == 0:
-        return 0.0 if values.mean() > floor.mean() else 1.0
-    return float(stats.ttest_ind(values, floor, equal_var=False, alternative="greater").pvalue)
-
-
 def summarise(sweep: Path, names: list[str]) -> list[dict[str, Any]]:
     """One row per reading x environment x method of a sweep folder."""
     out = []
@@ -52,22 +49,39 @@ def summarise(sweep: Path, names: list[str]) -> list[dict[str, Any]]:
             floor = _json(folder / "controls" / f"floor_env{env:02d}.json") or {}
             ceiling = _json(folder / "controls" / f"ceiling_env{env:02d}.json") or {}
             floor_values = np.asarray(floor.get("team_fitness_per_team", []), float)
+            floor_coop = floor.get("cooperative_joins_per_team")
             for method in ("cone2", "neat"):
                 rows = [r for r in results if int(r["env"]) == env and r["method"] == method]
                 if not rows:
                     continue
                 values = np.array([float(r["team_fitness"]) for r in rows])
+                coop = {k: _column(rows, k) for k in
+                        ("cooperative_joins", "co_hold_steps", "cooperative_fitness")}
                 out.append({
                     "reading": name, "env": env, "method": method, "runs": len(values),
                     "mean": values.mean(), "sd": values.std(ddof=1) if len(values) > 1 else 0.0,
                     "frac_positive": float((values > 0).mean()),
                     "random_floor": floor.get("team_fitness", math.nan),
+                    "solo_ceiling": ceiling.get("solo_ceiling", math.nan),
                     "scripted_ceiling": ceiling.get("team_fitness", math.nan),
                     "p_vs_floor": p_greater(values, floor_values),
+                    **{k: float(v.mean()) for k, v in coop.items()},
+                    "floor_cooperative_joins": (math.nan if floor_coop is None
+                                                else float(np.mean(floor_coop))),
+                    "p_cooperation_vs_floor": (
+                        math.nan if floor_coop is None
+                        or np.isnan(coop["cooperative_joins"]).any()
+                        else p_greater(coop["cooperative_joins"], floor_coop)),
                     "evaluations": sum(int(r["evaluations"]) for r in rows),
                     "wall_s": round(sum(float(r["wall_s"]) for r in rows), 1),
                 })
     return out
+
+
+def _column(rows: list[dict[str, str]], key: str) -> np.ndarray:
+    """A numeric ``results.csv`` column (NaN where the run did not record it)."""
+    return np.array([float(r[key]) if r.get(key) not in (None, "") else math.nan
+                     for r in rows])
 
 
 def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:

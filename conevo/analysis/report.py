@@ -26,8 +26,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from conevo import __version__
+from conevo.analysis.cooperation import (
+    COOPERATED,
+    NEITHER,
+    UNDECIDED_WHY,
+    CooperationCell,
+    cooperation_cells,
+    cooperation_status,
+    fmt_share,
+)
 from conevo.analysis.figures import curves_png, figure4_png, run_values, team_size_png
-from conevo.analysis.loading import METHOD_NAMES, StudyResults, load_study
+from conevo.analysis.loading import METHOD_NAMES, METHODS, StudyResults, load_study
 from conevo.analysis.statistics import ALPHA, Comparison, welch
 from conevo.analysis.tables import (
     TeamComposition,
@@ -175,20 +184,43 @@ def floor_of(study: StudyResults, env: int) -> float:
     return float(value) if value is not None else 0.0
 
 
+def solo_ceiling_of(study: StudyResults, env: int) -> float | None:
+    """The fitness of the schema's 1-robot part (None where the control does not say)."""
+    value = study.ceilings.get(env, {}).get("solo_ceiling")
+    return float(value) if value is not None else None
+
+
+#: Per environment, whether either method cooperated there (``cooperation_status``); a part
+#: about cooperation is judged only where one did.
+Gate = dict[int, str]
+
+
+def cooperation_gate(study: StudyResults, env: int, gate: Gate | None) -> str | None:
+    """Why a cooperation part is undecided in ``env`` (None when it may be judged)."""
+    if gate is None or env not in COOPERATIVE_ENVS or gate.get(env, COOPERATED) == COOPERATED:
+        return None
+    return UNDECIDED_WHY[gate[env]]
+
+
 def compare_check(study: StudyResults, comps: dict[tuple[int, str], Comparison], env: int,
-                  name: str, want: str) -> Check:
+                  name: str, want: str, gate: Gate | None = None) -> Check:
     """Whether sample a of comparison ``name`` is ``greater``, ``less`` or ``similar`` to b."""
     a, b = (SERIES_NAMES[s] for s in COMPARISONS[name])
     comp = comps.get((env, name))
     if comp is None:
-        return Check(env, UNDECIDED, "not run", ("-",) * 7)
+        return Check(env, UNDECIDED, "not run", ("-",) * 8)
     floor = floor_of(study, env)
+    solo = solo_ceiling_of(study, env)
     cells = (fmt(comp.mean_a), fmt(comp.mean_b), f"{comp.n_a}/{comp.n_b}",
              f"{fmt(comp.difference)} [{fmt(comp.ci_low)}, {fmt(comp.ci_high)}]",
-             fmt_p(comp.p_value), fmt(comp.cohens_d, 2), fmt(floor))
+             fmt_p(comp.p_value), fmt(comp.cohens_d, 2), fmt(floor),
+             "-" if solo is None else fmt(solo))
     if comp.n_a == 0 or comp.n_b == 0:
         missing = a if comp.n_a == 0 else b
         return Check(env, UNDECIDED, f"no {missing} values", cells)
+    blocked = cooperation_gate(study, env, gate)
+    if blocked:
+        return Check(env, UNDECIDED, blocked, cells)
     if max(comp.mean_a, comp.mean_b) <= floor + FLOOR_MARGIN:
         return Check(env, UNDECIDED, "both at the random floor", cells)
     if math.isnan(comp.p_value):
@@ -205,12 +237,13 @@ def compare_check(study: StudyResults, comps: dict[tuple[int, str], Comparison],
 
 
 def compare_part(study: StudyResults, comps: dict[tuple[int, str], Comparison],
-                 statement: str, envs: Sequence[int], name: str, want: str) -> Part:
+                 statement: str, envs: Sequence[int], name: str, want: str,
+                 gate: Gate | None = None) -> Part:
     a, b = (SERIES_NAMES[s] for s in COMPARISONS[name])
     headers = ("env", f"{a} mean", f"{b} mean", "n", f"{a} - {b} [95% CI]", "p",
-               "Cohen's d", "floor")
+               "Cohen's d", "floor", "solo ceiling")
     return Part(statement, tuple(envs), headers,
-                tuple(compare_check(study, comps, env, name, want) for env in envs))
+                tuple(compare_check(study, comps, env, name, want, gate) for env in envs))
 
 
 def team_size_cap(study: StudyResults) -> int:
@@ -252,7 +285,8 @@ def size_part(study: StudyResults, statement: str, envs: Sequence[int],
 
 
 def composition_part(study: StudyResults, teams: Sequence[TeamComposition], method: str,
-                     statement: str, envs: Sequence[int], want_heterogeneous: bool) -> Part:
+                     statement: str, envs: Sequence[int], want_heterogeneous: bool,
+                     gate: Gate | None = None) -> Part:
     """Whether the fittest team of ``method`` is (or is not) behaviourally heterogeneous."""
     found = {t.env: t for t in teams if t.method == method}
     checks = []
@@ -267,7 +301,10 @@ def composition_part(study: StudyResults, teams: Sequence[TeamComposition], meth
         cells = (str(team.run), fmt(team.team_fitness), str(team.team_size),
                  f"{c['A']}/{c['B']}/{c['C']}/{c['none']} ({team.inactive})",
                  "yes" if team.heterogeneous else "no")
-        if not team.gripped:
+        blocked = cooperation_gate(study, env, gate)
+        if blocked:
+            checks.append(Check(env, UNDECIDED, blocked, cells))
+        elif not team.gripped:
             checks.append(Check(env, UNDECIDED, "no robot gripped a block", cells))
         elif team.team_fitness <= floor_of(study, env) + FLOOR_MARGIN:
             checks.append(Check(env, UNDECIDED, "the team is at the random floor (its grips "
@@ -283,13 +320,16 @@ def composition_part(study: StudyResults, teams: Sequence[TeamComposition], meth
 
 
 def judge_claims(study: StudyResults, comps: dict[tuple[int, str], Comparison],
-                 teams: Sequence[TeamComposition]) -> list[Claim]:
-    """The verdicts on C1-C5."""
+                 teams: Sequence[TeamComposition],
+                 cells: dict[tuple[int, str], CooperationCell]) -> list[Claim]:
+    """The verdicts on C1-C5; those about cooperation (C1, C4, C5) are judged in
+    environments 2-10 only where a method cooperated."""
     cap = team_size_cap(study)
+    gate = {env: cooperation_status(study, env, cells) for env in COOPERATIVE_ENVS}
     return [
         Claim("C1", "CONE-2 teams are fitter than NEAT teams in environments 2-10 (p < 0.05)",
               (compare_part(study, comps, "CONE-2 fitter than NEAT (p < 0.05)",
-                            COOPERATIVE_ENVS, "cone2_vs_neat", "greater"),)),
+                            COOPERATIVE_ENVS, "cone2_vs_neat", "greater", gate),)),
         Claim("C2", "NEAT teams are fitter than CONE-2 teams in environment 1",
               (compare_part(study, comps, "NEAT fitter than CONE-2 (p < 0.05)", (1,),
                             "cone2_vs_neat", "less"),)),
@@ -302,15 +342,15 @@ def judge_claims(study: StudyResults, comps: dict[tuple[int, str], Comparison],
         Claim("C4", "the fittest CONE-2 teams are behaviourally heterogeneous in environments "
               "2-10 and the NEAT teams are not",
               (composition_part(study, teams, "cone2", "fittest CONE-2 team heterogeneous",
-                                COOPERATIVE_ENVS, True),
+                                COOPERATIVE_ENVS, True, gate),
                composition_part(study, teams, "neat", "fittest NEAT team not heterogeneous",
-                                ENVS, False))),
+                                ENVS, False, gate))),
         Claim("C5", "the homogeneous control is about as fit as NEAT and less fit than CONE-2 "
               "(except environment 1, where it is about as fit as CONE-2)",
               (compare_part(study, comps, "control about as fit as NEAT (p >= 0.05)", ENVS,
-                            "control_vs_neat", "similar"),
+                            "control_vs_neat", "similar", gate),
                compare_part(study, comps, "control less fit than CONE-2 (p < 0.05)",
-                            COOPERATIVE_ENVS, "control_vs_cone2", "less"),
+                            COOPERATIVE_ENVS, "control_vs_cone2", "less", gate),
                compare_part(study, comps, "control about as fit as CONE-2 in env 1 "
                             "(p >= 0.05)", (1,), "control_vs_cone2", "similar"))),
     ]
@@ -336,9 +376,10 @@ def write_report(study_dir: str | Path, out_dir: str | Path) -> Report:
         raise ValueError(f"{study_dir} holds no finished run yet")
     comps = comparisons(study)
     teams = table4(study)
-    claims = judge_claims(study, comps, teams)
+    cells = cooperation_cells(study)
+    claims = judge_claims(study, comps, teams, cells)
     files = {
-        "report.md": report_markdown(study, comps, teams, claims).encode(),
+        "report.md": report_markdown(study, comps, teams, claims, cells).encode(),
         "figure4.png": figure4_png(study),
         "table4.csv": table4_csv(teams).encode(),
         "table4.md": table4_markdown(teams).encode(),
@@ -350,7 +391,8 @@ def write_report(study_dir: str | Path, out_dir: str | Path) -> Report:
 
 
 def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison],
-                    teams: Sequence[TeamComposition], claims: Sequence[Claim]) -> str:
+                    teams: Sequence[TeamComposition], claims: Sequence[Claim],
+                    cells: dict[tuple[int, str], CooperationCell]) -> str:
     """The text of ``report.md``."""
     commit = (study.run_record.get("git_commit") or "")[:10]
     lines = [f"# Reproduction report: {study.folder.name}", "",
@@ -365,6 +407,7 @@ def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison
                      for p in c.parts)]
          for c in claims]))
     lines += what_was_run(study)
+    lines += cooperation_section(study, cells)
     lines += decision_rules()
     lines += ["## Evidence", ""]
     for c in claims:
@@ -382,8 +425,10 @@ def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison
         "fresh lifetimes, over the runs of each environment; error bars are +-1 sample "
         "standard deviation (not a confidence interval). Grey: the homogeneous control (one "
         "controller of each CONE-2 run's fittest team, picked at random, cloned to that "
-        "team's size). Black line: the mean of random-controller teams (the floor); green "
-        "dashed line: the scripted team with privileged sensing (the ceiling).", "",
+        "team's size). Black line: the mean of random-controller teams (the floor); purple "
+        "dotted line: the solo ceiling (the fitness of the schema's 1-robot joins, seed "
+        "included: above it a team has cooperated); green dashed line: the scripted team "
+        "with privileged sensing (the ceiling).", "",
         "## Table IV: behavioural composition of the fittest teams", "",
         "The fittest team of a cell is that of the run with the highest final team fitness. "
         "Robots are labelled from the grips of its evaluation lifetimes (S < 0.5: specialist "
@@ -467,6 +512,44 @@ def what_was_run(study: StudyResults) -> list[str]:
     return lines
 
 
+def cooperation_section(study: StudyResults,
+                        cells: dict[tuple[int, str], CooperationCell]) -> list[str]:
+    """The table of cooperation per environment and method, and where nobody cooperated."""
+    lines = ["## Cooperation", ""]
+    if not study.cooperation_recorded:
+        return lines + ["This study was written by a conevo that did not record cooperation "
+                        "(cooperative joins, co-held blocks): the claims about cooperation "
+                        "(C1, C4, C5) are undecided in environments 2-10. Re-run the study "
+                        "to measure it.", ""]
+    lines += ["A *cooperative join* is one that required 2 or 3 robots holding the block "
+              "(Table II: B-C and B-B joins); the seed and A-B joins need one robot, so a team "
+              "can reach an environment's *solo ceiling* without cooperating. Values are means "
+              "over runs of each run's fittest team on its evaluation lifetimes. *Cooperated*: "
+              "the per-run cooperative joins per lifetime lie above those of the random-"
+              "controller teams (one-sided Welch t-test, p < 0.05). Co-held block-steps: "
+              "iterations a block spent held by two or more robots, summed over blocks.", ""]
+    rows = []
+    for (env, method), c in sorted(cells.items(), key=lambda kv: (kv[0][0],
+                                                                   METHODS.index(kv[0][1]))):
+        solo = solo_ceiling_of(study, env)
+        rows.append([env, METHOD_NAMES[method], c.runs, f"{fmt(c.joins, 2)} ({fmt(c.joins_sd, 2)})",
+                     fmt(c.floor_joins, 2), fmt_p(c.p_value), "yes" if c.cooperated else "no",
+                     fmt(c.co_hold_steps, 0), fmt(c.team_fitness),
+                     fmt_share(c.share), "-" if solo is None else fmt(solo)])
+    lines.append(markdown_table(
+        ["env", "method", "runs", "cooperative joins per lifetime (sd)", "random teams", "p",
+         "cooperated", "co-held block-steps per lifetime", "team fitness",
+         "fitness from cooperative joins", "solo ceiling"], rows))
+    neither = [env for env in COOPERATIVE_ENVS
+               if cooperation_status(study, env, cells) == NEITHER]
+    if neither:
+        lines += [f"Neither method cooperated in environment(s) {env_list(neither)}: there the "
+                  "claims about cooperation (C1, C4, C5) are undecided, whatever the fitness "
+                  "difference, because that difference comes from the solo part of the task.",
+                  ""]
+    return lines
+
+
 def decision_rules() -> list[str]:
     """The rules the verdicts follow, written out in the report."""
     k9, k10 = math.ceil(MAJORITY * 9), math.ceil(MAJORITY * 10)
@@ -490,6 +573,13 @@ def decision_rules() -> list[str]:
             "test was possible (fewer than 2 runs, no variance), or both means are within "
             f"{FLOOR_MARGIN} of the random-team floor (neither method learnt the task, so the "
             "comparison says nothing about the methods).",
+            "- Cooperation (C1, C4 and C5 in environments 2-10): these claims are about "
+            "teams that cooperate, so an environment counts only where at least one method "
+            "cooperated, i.e. its fittest teams' cooperative joins per lifetime (joins that "
+            "required 2 or 3 robots) lie above those of the random teams (one-sided Welch "
+            "t-test, p < 0.05). Where neither method cooperated, the environment is undecided "
+            "('neither method cooperated'), whatever the fitness difference: a team below the "
+            "solo ceiling can differ from another only in the solo part of the task.",
             "- Team size (C3): the robots (populations) CONE-2 ends its runs with, median over "
             "runs, must be 10 in environments 2-10 and 2 to 4 ('about 3') in environment 1. "
             "Undecided when the profile caps the team below what the part needs (fewer than "

@@ -83,6 +83,20 @@ def welch(a: Sequence[float], b: Sequence[float]) -> Comparison:
                       diff / pooled, diff - half, diff + half)
 
 
+def p_greater(values: Sequence[float], floor: Sequence[float]) -> float:
+    """One-sided Welch t-test p-value of ``mean(values) > mean(floor)`` (NaN when undefined).
+
+    Two samples without any variance give 0 when the values lie above the floor and 1
+    otherwise (the test statistic is infinite or undefined there).
+    """
+    x, y = sample(values, "values"), sample(floor, "floor")
+    if x.size < 2 or y.size < 2:
+        return NAN
+    if np.ptp(x) == 0 and np.ptp(y) == 0:
+        return 0.0 if x.mean() > y.mean() else 1.0
+    return float(stats.ttest_ind(x, y, equal_var=False, alternative="greater").pvalue)
+
+
 def _moments(x: np.ndarray) -> tuple[float, float, int]:
     mean = float(x.mean()) if x.size else NAN
     var = float(x.var(ddof=1)) if x.size >= 2 else NAN

@@ -20,7 +20,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="run a team in an environment and report its fitness")
     p.add_argument("--env", type=int, required=True, help="environment 1-10")
     p.add_argument("--controller", required=True,
-                   help="scripted, random, or the path of a team file (fittest_team.npz)")
+                   help="scripted, scripted-solo (never two robots on a block), random, "
+                   "or the path of a team file (fittest_team.npz)")
     p.add_argument("--robots", type=int, default=10, help="team size (default 10)")
     p.add_argument("--epochs", type=int, default=1, help="lifetimes to run (default 1)")
     p.add_argument("--seed", type=int, default=0, help="seed of the scenes (default 0)")
@@ -52,16 +53,18 @@ def _positive(name: str, value: int) -> int:
 
 def cmd_envs(args: argparse.Namespace) -> int:
     from conevo.task.environments import ENVIRONMENTS
+    from conevo.task.rules import solo_ceiling
 
-    rows = [e.to_json() for e in ENVIRONMENTS.values()]
+    rows = [{**e.to_json(), "solo_ceiling": solo_ceiling(e)} for e in ENVIRONMENTS.values()]
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
-    print(f"{'env':>3}  {'schema':<10}  {'A':>2} {'B':>2} {'C':>2}  {'R_max':>5}")
+    print(f"{'env':>3}  {'schema':<10}  {'A':>2} {'B':>2} {'C':>2}  {'R_max':>5}  "
+          "solo ceiling (1-robot joins only)")
     for r in rows:
         b = r["blocks"]
         print(f"{r['id']:>3}  {r['schema']:<10}  {b['A']:>2} {b['B']:>2} {b['C']:>2}  "
-              f"{r['r_max']:>5.0f}")
+              f"{r['r_max']:>5.0f}  {r['solo_ceiling']:.3f}")
     return 0
 
 
@@ -82,7 +85,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     overrides = parse_assignments(args.set)
     rng = np.random.default_rng(args.seed)
     nets = team = None
-    if args.controller in ("scripted", "random"):
+    scripted = args.controller in ("scripted", "scripted-solo")
+    if scripted or args.controller == "random":
         params = TaskParams.from_model(args.model or "literal", **overrides)
     else:
         from conevo.experiments.teamfile import load_team
@@ -93,9 +97,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         nets, team = saved.nets, saved.rows_for(robots)
     scen = draw_scenarios(params, env, robots, epochs, rng)
     recorder = Recorder() if args.gif else None
-    if args.controller == "scripted":
+    if scripted:
         trials = Trials.build(np.zeros((1, robots), np.int64), scen)
-        out = run_scripted(params, env, trials, np.random.default_rng(args.seed + 1), recorder)
+        out = run_scripted(params, env, trials, np.random.default_rng(args.seed + 1), recorder,
+                           cooperate=args.controller == "scripted")
     else:
         if args.controller == "random":
             layout = params.network_layout()
@@ -121,6 +126,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         "robot_fitness_decayed": out.fitness[0].mean(axis=0).tolist(),
         "grips": {t: out.grips[0, :, :, k].sum(axis=0).tolist() for k, t in enumerate("ABC")},
         "connections": out.connections[0].tolist(),
+        "cooperative_joins": out.cooperative_joins()[0].tolist(),
+        "joins_by_robots_required": out.joins_by_robots_required()[0].tolist(),
+        "co_hold_steps": out.co_hold_steps[0].tolist(),
+        "cooperative_fitness": out.cooperative_reward[0].tolist(),
+        "robot_cooperative_joins": out.robot_cooperative_joins[0].sum(axis=0).tolist(),
         "steps": out.steps[0].tolist(),
     }
     if args.gif:
@@ -132,8 +142,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         per = ", ".join(f"{v:.3f}" for v in result["team_fitness_per_epoch"])
         print(f"env {env.id}  {args.controller}  {robots} robots  team fitness "
               f"{result['team_fitness']:.3f}  (per lifetime: {per})")
-        print(f"connections per lifetime: {result['connections']}, "
-              f"iterations: {result['steps']}")
+        print(f"connections per lifetime: {result['connections']} (cooperative: "
+              f"{result['cooperative_joins']}), iterations: {result['steps']}")
         if args.gif:
             print(f"animation: {args.gif}")
     return 0

@@ -8,7 +8,9 @@
   ``controls/floor_envNN.json``.
 * **Scripted ceiling** (decisions Z2): the privileged scripted team with ``max_robots``
   robots: ``controls/ceiling_envNN.json`` (``team_fitness`` is null where the reading's move
-  mode cannot be steered by the script).
+  mode cannot be steered by the script). Beside it the *solo ceiling*: the fitness of the
+  schema's 1-robot part computed from the rules (``solo_ceiling``) and measured by the
+  scripted team that never puts two robots on a block (``solo_team_fitness``).
 
 Every value is a mean normalised team fitness (lambda = 0) over ``eval_lifetimes`` lifetimes.
 """
@@ -28,6 +30,7 @@ from conevo.storage import load_json, save_json
 from conevo.task import engine
 from conevo.task.bench import random_team_batch
 from conevo.task.environments import get_environment
+from conevo.task.rules import solo_ceiling
 from conevo.task.scenario import draw_scenarios
 from conevo.task.scripted import run_scripted
 from conevo.task.trials import Trials
@@ -68,10 +71,15 @@ def random_floor(cfg: RunConfig, folder: Path, seed: int) -> dict[str, Any]:
         rng = np.random.default_rng(np.random.SeedSequence([seed, cfg.env, 7]))
         env, nets, trials = random_team_batch(cfg.task, cfg.env, FLOOR_TEAMS, cfg.max_robots,
                                               cfg.eval_lifetimes, rng)
-        values = engine.simulate(cfg.task, env, nets, trials).team_fitness.mean(axis=1)
+        out = engine.simulate(cfg.task, env, nets, trials)
+        values = out.team_fitness.mean(axis=1)
+        coop = out.cooperative_joins().mean(axis=1)
         return {"env": cfg.env, "robots": cfg.max_robots, "teams": FLOOR_TEAMS,
                 "lifetimes": cfg.eval_lifetimes, "team_fitness": float(values.mean()),
-                "team_fitness_per_team": values.tolist()}
+                "team_fitness_per_team": values.tolist(),
+                "cooperative_joins": float(coop.mean()),
+                "cooperative_joins_per_team": coop.tolist(),
+                "co_hold_steps_per_team": out.co_hold_steps.mean(axis=1).tolist()}
 
     return _once(folder / f"floor_env{cfg.env:02d}.json", compute)
 
@@ -86,17 +94,24 @@ def _scripted(cfg: RunConfig, seed: int) -> dict[str, Any]:
     """The scripted team on fresh lifetimes, or why it cannot run under this reading."""
     env = get_environment(cfg.env)
     result: dict[str, Any] = {"env": cfg.env, "robots": cfg.max_robots,
-                              "lifetimes": cfg.eval_lifetimes}
+                              "lifetimes": cfg.eval_lifetimes,
+                              "solo_ceiling": solo_ceiling(env, cfg.task.build_mode,
+                                                           cfg.task.rewards)}
     if cfg.task.move_mode != "formula":
-        result.update(team_fitness=None, reason="the script steers move_mode = formula only")
-    else:
+        result.update(team_fitness=None, solo_team_fitness=None,
+                      reason="the script steers move_mode = formula only")
+        return result
+    for cooperate, key in ((True, "team_fitness"), (False, "solo_team_fitness")):
         rng = np.random.default_rng(np.random.SeedSequence([seed, cfg.env, 8]))
         scen = draw_scenarios(cfg.task, env, cfg.max_robots, cfg.eval_lifetimes, rng)
         out = run_scripted(cfg.task, env,
-                           Trials.build(np.zeros((1, cfg.max_robots), np.int64), scen), rng)
-        result.update(team_fitness=float(out.team_fitness.mean()),
-                      team_fitness_per_lifetime=out.team_fitness[0].tolist(),
-                      steps=out.steps[0].tolist())
+                           Trials.build(np.zeros((1, cfg.max_robots), np.int64), scen), rng,
+                           cooperate=cooperate)
+        result[key] = float(out.team_fitness.mean())
+        if cooperate:
+            result.update(team_fitness_per_lifetime=out.team_fitness[0].tolist(),
+                          cooperative_joins=float(out.cooperative_joins().mean()),
+                          steps=out.steps[0].tolist())
     return result
 
 

@@ -35,8 +35,9 @@ from conevo.task.scenario import draw_scenarios
 from conevo.task.trials import Trials
 
 METRICS = ("generation", "best_fitness", "mean_fitness", "best_ever_fitness",
-           "best_team_fitness", "mean_team_fitness", "team_size", "species",
-           "team_trials", "robot_steps", "wall_s")
+           "best_team_fitness", "mean_team_fitness", "best_cooperative_joins",
+           "mean_cooperative_joins", "team_size", "species", "team_trials", "robot_steps",
+           "wall_s")
 #: Columns that depend on the clock, not on the seed (left out when runs are compared).
 CLOCK_COLUMNS = ("wall_s",)
 
@@ -83,10 +84,25 @@ def evaluate_team(cfg: RunConfig, nets, rows: np.ndarray, lifetimes: int,
 
 
 def outcome_summary(out, robots: int) -> dict[str, Any]:
-    """The per-lifetime logs of a one-trial outcome as JSON (what the analysis reads)."""
+    """The per-lifetime logs of a one-trial outcome as JSON (what the analysis reads).
+
+    Cooperation (docs/analysis.md): ``cooperative_joins`` are joins that required 2 or 3
+    robots, ``co_hold_steps`` block-steps with 2 or more holders, ``cooperative_fitness`` the
+    part of the team fitness those joins earned; each a mean per lifetime, with the values of
+    every lifetime beside it.
+    """
+    coop = out.cooperative_joins()[0]
     return {
         "team_fitness": float(out.team_fitness[0].mean()),
         "team_fitness_per_lifetime": out.team_fitness[0].tolist(),
+        "cooperative_joins": float(coop.mean()),
+        "cooperative_joins_per_lifetime": coop.tolist(),
+        "co_hold_steps": float(out.co_hold_steps[0].mean()),
+        "co_hold_steps_per_lifetime": out.co_hold_steps[0].tolist(),
+        "cooperative_fitness": float(out.cooperative_reward[0].mean()),
+        "cooperative_fitness_per_lifetime": out.cooperative_reward[0].tolist(),
+        "joins_by_robots_required": out.joins_by_robots_required()[0].tolist(),
+        "robot_cooperative_joins": out.robot_cooperative_joins[0, :, :robots].tolist(),
         "robot_fitness": out.reward[0, :, :robots].mean(axis=0).tolist(),
         "grips": out.grips[0, :, :robots].tolist(),             # [lifetime, robot, A/B/C]
         "switches": out.switches[0, :, :robots].tolist(),       # [lifetime, robot]
@@ -174,6 +190,7 @@ class Run:
         team_size = self.method.team_size(strategy)
         strategy.tell(credit)
         best = int(np.argmax(team))
+        coop = outcome.cooperative_joins().mean(axis=1)
         prev = counters["best_ever"]
         counters["best_ever"] = float(team[best]) if prev is None else max(prev, float(team[best]))
         counters["team_trials"] += len(cands)
@@ -185,6 +202,8 @@ class Run:
             "best_ever_fitness": counters["best_ever"],
             "best_team_fitness": float(outcome.team_fitness[best].mean()),
             "mean_team_fitness": float(outcome.team_fitness.mean()),
+            "best_cooperative_joins": float(coop[best]),
+            "mean_cooperative_joins": float(coop.mean()),
             "team_size": team_size,
             "species": self.method.species(strategy),
             "team_trials": counters["team_trials"],

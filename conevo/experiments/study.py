@@ -23,8 +23,11 @@ from conevo.experiments.config import METHODS, resolve
 from conevo.experiments.controls import study_controls
 from conevo.storage import atomic_write, load_json, save_json
 
-RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "team_size", "populations",
+RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
+                  "co_hold_steps", "cooperative_fitness", "team_size", "populations",
                   "evaluations", "robot_steps", "wall_s")
+#: Columns a run finished by an older conevo may lack (left empty in ``results.csv``).
+COOPERATION_COLUMNS = ("cooperative_joins", "co_hold_steps", "cooperative_fitness")
 
 
 def run_seed(study_seed: int, env: int, method: str, run: int) -> int:
@@ -61,7 +64,8 @@ def execute_run(spec: dict[str, Any], profile: dict[str, Any]) -> dict[str, Any]
 
 def result_row(spec: RunSpec, final: dict[str, Any]) -> dict[str, Any]:
     return {"env": spec.env, "method": spec.method, "run": spec.run, "seed": spec.seed,
-            **{k: final[k] for k in RESULT_COLUMNS[4:]}}
+            **{k: final.get(k, "") if k in COOPERATION_COLUMNS else final[k]
+               for k in RESULT_COLUMNS[4:]}}
 
 
 class Study:

@@ -337,10 +337,12 @@ def move(rules, n, rpos, bpos, holding, own, step, total, count, lo_b, hi_b, blo
 # ---------------------------------------------------------------------- (5) connect
 @numba.njit(cache=True, error_model="numpy")
 def connect(rules, t, n, bpos, btype, reward_of, holding, moved, connected, credited,
-            structure, join, fitness, reward, shaping, connect_time):
+            structure, join, fitness, reward, shaping, connect_time, connect_required,
+            connect_holders, coop, robot_coop):
     """Delivery credit, then at most one connection (decisions E2-E5, F1-F3, N8).
 
-    ``structure`` is ``[lo, hi]``; returns True when the schema is complete.
+    ``structure`` is ``[lo, hi]``; ``coop[0]`` adds up the rewards of cooperative joins.
+    Returns True when the schema is complete.
     """
     decay = 1.0 - rules.time_decay * (t / rules.iterations)
     lo = structure[0]
@@ -392,14 +394,21 @@ def connect(rules, t, n, bpos, btype, reward_of, holding, moved, connected, cred
         if holding[i] == b:
             holders += 1
     share = 1.0 if rules.full_credit else 1.0 / holders
+    need = join[lo, hi, btype[b], 2]
     connected[b] = True
     connect_time[hi - lo] = t
+    connect_required[hi - lo] = need
+    connect_holders[hi - lo] = holders
+    if need >= 2:
+        coop[0] += reward_of[b]
     structure[0] = join[lo, hi, btype[b], 0]
     structure[1] = join[lo, hi, btype[b], 1]
     for i in range(n):
         if holding[i] == b:
             fitness[i] += (reward_of[b] * decay) * share
             reward[i] += reward_of[b] * share
+            if need >= 2:
+                robot_coop[i] += 1
             holding[i] = -1
     return structure[1] - structure[0] == rules.length
 
@@ -409,8 +418,10 @@ def connect(rules, t, n, bpos, btype, reward_of, holding, moved, connected, cred
 def _lifetime(rules, kind, row_of, n, rpos, bpos, key, btype, reward_of, demand, join,
               w_in, w_ctx, b_hid, w_out, b_out, slope,
               order, n_compute, in_start, in_src, in_w, n_slots, n_pool,
-              fitness, reward, shaping, grips, switches, hold_steps, connect_time):
-    """One lifetime of one trial; returns (steps run, connections, connected rewards)."""
+              fitness, reward, shaping, grips, switches, hold_steps, connect_time,
+              connect_required, connect_holders, robot_coop):
+    """One lifetime of one trial; returns (steps run, connections, connected rewards,
+    co-held block-steps, rewards of cooperative joins)."""
     nb = bpos.shape[0]
     r_slots = row_of.shape[0]
     holding = np.full(r_slots, -1, np.int64)
@@ -451,6 +462,8 @@ def _lifetime(rules, kind, row_of, n, rpos, bpos, key, btype, reward_of, demand,
     py = np.zeros(lanes)
     d2 = np.zeros(lanes)
     structure = np.zeros(2, np.int64)
+    coop = np.zeros(1)
+    co_hold = 0
     steps = 0
     for t in range(1, rules.iterations + 1):
         d = demand[structure[0], structure[1]]
@@ -505,11 +518,20 @@ def _lifetime(rules, kind, row_of, n, rpos, bpos, key, btype, reward_of, demand,
              blocked_r)
         # (5) connect
         done = connect(rules, t, n, bpos, btype, reward_of, holding, moved, connected,
-                       credited, structure, join, fitness, reward, shaping, connect_time)
+                       credited, structure, join, fitness, reward, shaping, connect_time,
+                       connect_required, connect_holders, coop, robot_coop)
         # (6) logs
         for i in range(n):
-            if holding[i] >= 0:
-                hold_steps[i, btype[holding[i]]] += 1
+            b = holding[i]
+            if b >= 0:
+                hold_steps[i, btype[b]] += 1
+                count[b] += 1.0
+        for i in range(n):
+            b = holding[i]
+            if b >= 0:
+                if count[b] >= 2.0:
+                    co_hold += 1
+                count[b] = 0.0
         steps = t
         if done:
             break
@@ -519,7 +541,7 @@ def _lifetime(rules, kind, row_of, n, rpos, bpos, key, btype, reward_of, demand,
         if connected[b]:
             n_conn += 1
             got += reward_of[b]
-    return steps, n_conn, got
+    return steps, n_conn, got, co_hold, coop[0]
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
@@ -527,7 +549,8 @@ def _simulate(rules, kind, team, robots, blocks, keys, btype, reward_of, demand,
               w_in, w_ctx, b_hid, w_out, b_out, slope,
               order, n_compute, in_start, in_src, in_w, n_slots, n_pool,
               fitness, reward, shaping, team_fitness, grips, switches, hold_steps,
-              connections, connect_time, steps):
+              connections, connect_time, connect_required, connect_holders, co_hold_steps,
+              cooperative_reward, robot_coop, steps):
     n_trials, lifetimes = keys.shape
     for trial in prange(n_trials):
         n = 0
@@ -536,16 +559,19 @@ def _simulate(rules, kind, team, robots, blocks, keys, btype, reward_of, demand,
         for life in range(lifetimes):
             rpos = robots[trial, life].copy()
             bpos = blocks[trial, life].copy()
-            s, c, got = _lifetime(
+            s, c, got, co_hold, coop = _lifetime(
                 rules, kind, team[trial], n, rpos, bpos, keys[trial, life], btype, reward_of,
                 demand, join, w_in, w_ctx, b_hid, w_out, b_out, slope,
                 order, n_compute, in_start, in_src, in_w, n_slots, n_pool,
                 fitness[trial, life], reward[trial, life], shaping[trial, life],
                 grips[trial, life], switches[trial, life], hold_steps[trial, life],
-                connect_time[trial, life])
+                connect_time[trial, life], connect_required[trial, life],
+                connect_holders[trial, life], robot_coop[trial, life])
             steps[trial, life] = s
             connections[trial, life] = c
             team_fitness[trial, life] = got / rules.r_max
+            co_hold_steps[trial, life] = co_hold
+            cooperative_reward[trial, life] = coop / rules.r_max
             for i in range(n):
                 fitness[trial, life, i] = fitness[trial, life, i] / rules.r_max
                 reward[trial, life, i] = reward[trial, life, i] / rules.r_max
@@ -577,7 +603,8 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
               trials.keys, env.block_types(), reward_of, tables.demand, tables.join,
               *dense, *graph, out.fitness, out.reward, out.shaping, out.team_fitness,
               out.grips, out.switches, out.hold_steps, out.connections, out.connect_time,
-              out.steps)
+              out.connect_required, out.connect_holders, out.co_hold_steps,
+              out.cooperative_reward, out.robot_cooperative_joins, out.steps)
     return out
 
 

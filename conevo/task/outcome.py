@@ -3,6 +3,12 @@
 Shapes: ``T`` trials, ``L`` lifetimes per trial, ``R`` robot slots, ``n`` schema length.
 Fitness values are normalised by the environment's R_max (decisions F4), so a team's
 ``team_fitness`` is the fraction of the schema's reward it connected.
+
+Cooperation is recorded join by join: how many robots the join required (Table II: 1 for the
+seed and A-B joins, 2 for B-C, 3 for B-B) and how many held the block when it joined. A
+*cooperative join* is one that required 2 or 3 robots; a block carried by two robots into an
+A-B join is co-held but its join is not cooperative. ``co_hold_steps`` counts block-steps
+during which a block was held by at least two robots at the end of the step.
 """
 
 from __future__ import annotations
@@ -23,6 +29,11 @@ class Outcome:
     hold_steps: np.ndarray    # [T, L, R, 3] iterations spent holding A, B, C blocks
     connections: np.ndarray   # [T, L] blocks connected
     connect_time: np.ndarray  # [T, L, n] iteration (1-based) of the m-th connection, -1 if none
+    connect_required: np.ndarray  # [T, L, n] robots the m-th connection required, 0 if none
+    connect_holders: np.ndarray   # [T, L, n] robots holding its block when it joined, 0 if none
+    co_hold_steps: np.ndarray     # [T, L] block-steps with >= 2 holders
+    cooperative_reward: np.ndarray  # [T, L] rewards of the cooperative joins / R_max
+    robot_cooperative_joins: np.ndarray  # [T, L, R] cooperative joins each robot took part in
     steps: np.ndarray         # [T, L] iterations run (a lifetime ends when the schema is done)
     n_robots: np.ndarray      # [T] team size of each trial
 
@@ -37,6 +48,14 @@ class Outcome:
     def selection_fitness(self) -> np.ndarray:
         """``[T, R]`` what selection sees per robot: decayed fitness plus shaping, lifetime mean."""
         return (self.fitness + self.shaping).mean(axis=1)
+
+    def cooperative_joins(self) -> np.ndarray:
+        """``[T, L]`` joins that required 2 or 3 robots."""
+        return (self.connect_required >= 2).sum(axis=2)
+
+    def joins_by_robots_required(self) -> np.ndarray:
+        """``[T, L, 3]`` joins that required 1, 2 and 3 robots."""
+        return np.stack([(self.connect_required == k).sum(axis=2) for k in (1, 2, 3)], axis=2)
 
     def equal(self, other: Outcome) -> list[str]:
         """Names of the fields that differ from ``other`` (empty when identical bit for bit)."""
@@ -54,5 +73,9 @@ def empty_outcome(trials: int, lifetimes: int, robots: int, length: int,
         switches=np.zeros(tlr, np.int64), hold_steps=np.zeros(tlr + (3,), np.int64),
         connections=np.zeros(tl, np.int64),
         connect_time=np.full(tl + (length,), -1, np.int64),
+        connect_required=np.zeros(tl + (length,), np.int64),
+        connect_holders=np.zeros(tl + (length,), np.int64),
+        co_hold_steps=np.zeros(tl, np.int64), cooperative_reward=np.zeros(tl),
+        robot_cooperative_joins=np.zeros(tlr, np.int64),
         steps=np.zeros(tl, np.int64), n_robots=np.asarray(n_robots, np.int64).copy(),
     )

@@ -86,6 +86,11 @@ class World:
         self.last_grip = np.full((self.B, self.R), -1)
         self.hold_steps = np.zeros((self.B, self.R, 3), np.int64)
         self.connect_time = np.full((self.B, self.rules.length), -1, np.int64)
+        self.connect_required = np.zeros((self.B, self.rules.length), np.int64)
+        self.connect_holders = np.zeros((self.B, self.rules.length), np.int64)
+        self.co_hold_steps = np.zeros(self.B, np.int64)
+        self.cooperative_reward = np.zeros(self.B)
+        self.robot_cooperative_joins = np.zeros((self.B, self.R), np.int64)
         self.steps = np.zeros(self.B, np.int64)
         self.last_actions = np.zeros((self.B, self.R), np.int64)
 
@@ -165,6 +170,7 @@ class World:
         for t in range(3):
             self.hold_steps[..., t] += (active & (self.holding >= 0)
                                         & (self.btype[np.maximum(self.holding, 0)] == t))
+        self.co_hold_steps += np.where(self.done, 0, (self.holders_per_block() >= 2).sum(axis=1))
         self.steps += ~self.done
         self.done |= (self.hi - self.lo) == self.rules.length
 
@@ -285,7 +291,7 @@ class World:
         zone = np.asarray(p.zone_center)[None, None, :]
         in_zone = self.dist2(self.bpos, zone) <= p.zone_radius * p.zone_radius     # [B, NB]
         holders = self.holding[:, :, None] == np.arange(self.NB)[None, None, :]  # [B, R, NB]
-        n_hold = holders.sum(axis=1)
+        n_hold = self.holders_per_block()
         share = np.where(n_hold > 0, 1.0 / np.maximum(n_hold, 1), 0.0)
         if p.cooperator_credit == "full":
             share = np.where(n_hold > 0, 1.0, 0.0)
@@ -304,13 +310,23 @@ class World:
         joins = np.nonzero(score.max(axis=1) >= 0)[0]
         for b in joins:
             j = int(np.argmax(score[b]))
+            m = self.hi[b] - self.lo[b]
             self.connected[b, j] = True
-            self.connect_time[b, self.hi[b] - self.lo[b]] = t
+            self.connect_time[b, m] = t
+            self.connect_required[b, m] = need[b, j]
+            self.connect_holders[b, m] = n_hold[b, j]
             self.lo[b], self.hi[b] = new_lo[b, j], new_hi[b, j]
             reward = self.reward_of[j]
             self.fitness[b] += holders[b, :, j] * ((reward * decay) * share[b, j])
             self.reward[b] += holders[b, :, j] * (reward * share[b, j])
+            if need[b, j] >= 2:
+                self.cooperative_reward[b] += reward
+                self.robot_cooperative_joins[b] += holders[b, :, j]
             self.holding[b, holders[b, :, j]] = -1
+
+    def holders_per_block(self) -> np.ndarray:
+        """``[B, NB]`` robots holding each block."""
+        return (self.holding[:, :, None] == np.arange(self.NB)[None, None, :]).sum(axis=1)
 
     # ------------------------------------------------------------------ results
     def team_fitness(self) -> np.ndarray:
@@ -332,6 +348,11 @@ class World:
         out.hold_steps[:, life] = self.hold_steps
         out.connections[:, life] = self.connected.sum(axis=1)
         out.connect_time[:, life] = self.connect_time
+        out.connect_required[:, life] = self.connect_required
+        out.connect_holders[:, life] = self.connect_holders
+        out.co_hold_steps[:, life] = self.co_hold_steps
+        out.cooperative_reward[:, life] = self.cooperative_reward / r_max
+        out.robot_cooperative_joins[:, life] = self.robot_cooperative_joins
         out.steps[:, life] = self.steps
 
 

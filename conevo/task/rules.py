@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from conevo.task.environments import Environment
+from conevo.task.environments import REWARDS, Environment
 
 
 @dataclass(frozen=True)
@@ -98,3 +98,28 @@ def rule_tables(env: Environment, build_mode: str) -> RuleTables:
             for t in range(3):
                 join[lo, hi, t] = _join(schema, robots, lo, hi, t, build_mode)
     return RuleTables(demand, join, n)
+
+
+def solo_ceiling(env: Environment, build_mode: str = "sequential",
+                 rewards: tuple[float, float, float] | None = None) -> float:
+    """The normalised team fitness a team reaches with 1-robot joins only (the seed included).
+
+    The structures reachable from the empty one through joins that need a single holder are
+    followed in the join table; the ceiling is the largest reward among them over R_max. A
+    team above it has made at least one cooperative join.
+    """
+    tables = rule_tables(env, build_mode)
+    schema = env.schema_types()
+    value = np.asarray(rewards if rewards is not None else REWARDS)[schema]
+    best = 0.0
+    seen = {(0, 0)}
+    todo = [(0, 0)]
+    while todo:
+        lo, hi = todo.pop()
+        best = max(best, float(value[lo:hi].sum()))
+        for t in range(3):
+            new_lo, new_hi, robots = tables.join[lo, hi, t]
+            if robots == 1 and (new_lo, new_hi) not in seen:
+                seen.add((int(new_lo), int(new_hi)))
+                todo.append((int(new_lo), int(new_hi)))
+    return best / env.r_max

@@ -12,6 +12,10 @@ one lifetime and gives the ceiling that evolved teams are compared with. Plan, e
 
 It drives robots by the motor outputs a controller would give (``move_mode = formula``), so it
 plays by exactly the rules the networks play by.
+
+With ``cooperate = False`` the team never puts two robots on one block: it joins only what
+needs a single holder and stops where the schema first needs more, which measures the *solo
+ceiling* of an environment (:func:`conevo.task.rules.solo_ceiling` computes it from the rules).
 """
 
 from __future__ import annotations
@@ -32,11 +36,12 @@ _STAGERS = 6         # at most this many robots wait with fetched blocks
 class ScriptedTeam:
     """Privileged controller of every robot of every arena of a :class:`World`."""
 
-    def __init__(self, world: World, rng: np.random.Generator) -> None:
+    def __init__(self, world: World, rng: np.random.Generator, cooperate: bool = True) -> None:
         if world.p.move_mode != "formula":
             raise ValueError("the scripted team drives robots with move_mode = formula")
         self.w = world
         self.rng = rng
+        self.cooperate = cooperate
         self.schema = world.env.schema_types()
         self.zone = np.asarray(world.p.zone_center)
         self.task = np.full((world.B, world.R), -1)       # block each robot works on
@@ -109,7 +114,7 @@ class ScriptedTeam:
         best, need, best_d = -1, 0, np.inf
         for j in np.nonzero(~w.connected[b])[0]:
             k = rules[w.btype[j], 2]
-            if k == 0:
+            if k == 0 or (k > 1 and not self.cooperate):
                 continue
             held = (w.holding[b] == j).any()
             d = self._dist(w.bpos[b, j], self.zone) - (1.0 if held else 0.0)
@@ -221,7 +226,7 @@ class ScriptedTeam:
 
 
 def run_scripted(params: TaskParams, env: Environment, trials: Trials,
-                 rng: np.random.Generator, recorder=None) -> Outcome:
+                 rng: np.random.Generator, recorder=None, cooperate: bool = True) -> Outcome:
     """Every lifetime of every trial played by the scripted team (NumPy rules)."""
     trials.check(env, 1 << 30)
     out = empty_outcome(trials.n_trials, trials.lifetimes, trials.slots, len(env.schema),
@@ -229,7 +234,7 @@ def run_scripted(params: TaskParams, env: Environment, trials: Trials,
     for life in range(trials.lifetimes):
         world = World(params, env, trials.robots[:, life], trials.blocks[:, life],
                       trials.n_robots, trials.keys[:, life])
-        team = ScriptedTeam(world, rng)
+        team = ScriptedTeam(world, rng, cooperate)
         if recorder is not None and life == 0:
             recorder.record(world)
         for _ in range(params.iterations):

@@ -41,14 +41,18 @@ def verdicts(report_md: str) -> dict[str, list[str]]:
 
 
 def write_run(folder, env, method, index, fitness, team, grips, switches, control=None,
-              generations=6):
-    """A finished run as the experiment layer writes it (only the fields the report reads)."""
+              generations=6, coop=None):
+    """A finished run as the experiment layer writes it (only the fields the report reads);
+    ``coop`` cooperative joins per lifetime (None: a run that did not record cooperation)."""
     robots = len(grips)
     final = {"method": method, "env": env, "seed": index, "team_fitness": fitness,
              "team_size": team, "populations": team, "evaluations": 600 * generations,
              "robot_steps": 600 * generations * 3 * 1000 * team, "wall_s": 1.5,
              "eval_lifetimes": 1, "grips": [grips], "switches": [switches],
              "hold_steps": [[[10 * g for g in robot] for robot in grips]]}
+    if coop is not None:
+        final.update(cooperative_joins=coop, co_hold_steps=40.0 * coop,
+                     cooperative_fitness=min(fitness, 0.05 * coop))
     assert robots == team
     save_json(folder / "final.json", final)
     save_json(folder / "config.json", {"config": {"task": {"iterations": 1000}},
@@ -61,10 +65,16 @@ def write_run(folder, env, method, index, fitness, team, grips, switches, contro
         save_json(folder / "homogeneous.json", {"team_fitness": control, "team_size": team})
 
 
-def synthetic_study(root, cone2, neat, control, runs=5, envs=range(1, 11)):
+def cooperating(env, method):
+    """Cooperative joins per lifetime of the synthetic teams: none where none is needed."""
+    return 0.0 if env == 1 else 2.0
+
+
+def synthetic_study(root, cone2, neat, control, runs=5, envs=range(1, 11), coop=cooperating):
     """A study folder by hand: ``cone2(env)``, ``neat(env)``, ``control(env)`` give the mean
-    fitness; CONE-2 teams are A/B/C specialists (10 robots, 3 in env 1), NEAT teams switch
-    at every grip."""
+    fitness, ``coop(env, method)`` the mean cooperative joins per lifetime (None: cooperation
+    not recorded); CONE-2 teams are A/B/C specialists (10 robots, 3 in env 1), NEAT teams
+    switch at every grip."""
     root.mkdir()
     rng = np.random.default_rng(0)
     planned, result_rows = [], []
@@ -77,15 +87,18 @@ def synthetic_study(root, cone2, neat, control, runs=5, envs=range(1, 11)):
                 planned.append({"env": env, "method": method, "run": r, "seed": r,
                                 "folder": f"/elsewhere/{name}"})
                 noise = float(rng.normal(0, 0.02))
+                joins = coop(env, method)
+                joins = None if joins is None else max(0.0, joins + (r % 3 - 1) * 0.5 * joins)
                 if method == "cone2":
                     team = 3 if env == 1 else 10
                     grips = [[3 if k == i % 3 else 0 for k in range(3)] for i in range(team)]
                     write_run(folder, env, method, r, cone2(env) + noise, team, grips,
-                              [0] * team, control=control(env) + float(rng.normal(0, 0.02)))
+                              [0] * team, control=control(env) + float(rng.normal(0, 0.02)),
+                              coop=joins)
                     fitness = cone2(env) + noise
                 else:
                     write_run(folder, env, method, r, neat(env) + noise, 10, [[2, 2, 2]] * 10,
-                              [5] * 10)
+                              [5] * 10, coop=joins)
                     fitness = neat(env) + noise
                 result_rows.append({"env": env, "method": method, "run": r,
                                     "team_fitness": repr(fitness)})
@@ -98,16 +111,21 @@ def synthetic_study(root, cone2, neat, control, runs=5, envs=range(1, 11)):
         writer.writeheader()
         writer.writerows(result_rows)
     (root / "controls").mkdir()
+    recorded = coop(1, "cone2") is not None
     for env in envs:
-        save_json(root / "controls" / f"floor_env{env:02d}.json", {"team_fitness": 0.01})
-        save_json(root / "controls" / f"ceiling_env{env:02d}.json", {"team_fitness": 1.0})
+        floor = {"team_fitness": 0.01}
+        if recorded:
+            floor["cooperative_joins_per_team"] = [0.0] * 19 + [0.5]
+        save_json(root / "controls" / f"floor_env{env:02d}.json", floor)
+        save_json(root / "controls" / f"ceiling_env{env:02d}.json",
+                  {"team_fitness": 1.0, "solo_ceiling": 1.0 if env == 1 else 0.15})
     return root
 
 
-def paper_like(root):
+def paper_like(root, coop=cooperating):
     return synthetic_study(root, cone2=lambda e: 0.35 if e == 1 else 0.7,
                            neat=lambda e: 0.6 if e == 1 else 0.25,
-                           control=lambda e: 0.35 if e == 1 else 0.25)
+                           control=lambda e: 0.35 if e == 1 else 0.25, coop=coop)
 
 
 def test_a_study_like_the_paper_reproduces_every_claim(tmp_path):
@@ -123,6 +141,40 @@ def test_a_study_like_the_paper_reproduces_every_claim(tmp_path):
     assert tuple(rows[0]) == STATS_COLUMNS and len(rows) == 30
     c1 = [r for r in rows if r["comparison"] == "cone2_vs_neat" and r["env"] == "6"][0]
     assert float(c1["p_value"]) < 0.05 and float(c1["ci_low"]) > 0
+
+
+def test_where_neither_method_cooperates_the_cooperation_claims_are_undecided(tmp_path):
+    # CONE-2 far fitter than NEAT in envs 2-10, but only from solo joins: no verdict on C1
+    study = paper_like(tmp_path / "study", coop=lambda env, method: 0.0)
+    report = write_report(study, tmp_path / "report")
+    found = {c.key: c.verdict for c in report.claims}
+    assert found["C1"] == INCONCLUSIVE and found["C4"] == INCONCLUSIVE
+    assert found["C5"] == INCONCLUSIVE and found["C2"] == REPRODUCED
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "Neither method cooperated in environment(s) 2-10" in text
+    assert text.count("undecided: neither method cooperated") >= 9 * 3
+    assert "| 6 | CONE-2 | 5 | 0.00 (0.00) | 0.03 | 0.835 | no |" in text
+
+
+def test_one_cooperating_method_is_enough_to_judge(tmp_path):
+    study = paper_like(tmp_path / "study",
+                            coop=lambda env, method: 2.0 if method == "cone2" else 0.0)
+    report = write_report(study, tmp_path / "report")
+    assert [c.verdict for c in report.claims] == [REPRODUCED] * 5
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "Neither method cooperated" not in text
+    assert "| 6 | CONE-2 | 5 | 1.80 (0.84) | 0.03 | 0.004 | yes |" in text
+
+
+def test_a_study_without_cooperation_records_is_reported_and_says_so(tmp_path, conevo):
+    study = paper_like(tmp_path / "study", coop=lambda env, method: None)
+    code, out, err = conevo("report", study, "--out", tmp_path / "report")
+    assert code == 0, err
+    text = (tmp_path / "report" / "report.md").read_text()
+    assert "did not record cooperation" in text
+    assert "undecided: cooperation not recorded" in text
+    assert verdicts(text)["C2"] == [REPRODUCED] and verdicts(text)["C1"] == [INCONCLUSIVE]
+
 
 
 def test_neat_winning_everywhere_is_not_reproduced(tmp_path):

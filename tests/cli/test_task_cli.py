@@ -12,7 +12,23 @@ def test_envs_json(conevo):
     rows = json.loads(out)
     assert code == 0 and len(rows) == 10
     assert rows[8] == {"id": 9, "schema": "CBCBBBBBBB", "blocks": {"A": 0, "B": 8, "C": 2},
-                       "r_max": 60.0}
+                       "r_max": 60.0, "solo_ceiling": 10 / 60}
+    assert rows[5]["solo_ceiling"] == 10 / 75 and rows[0]["solo_ceiling"] == 1.0
+
+
+def test_simulate_json_reports_cooperation(conevo):
+    code, out, _ = conevo("simulate", "--env", "6", "--controller", "scripted", "--epochs",
+                          "1", "--json")
+    result = json.loads(out)
+    assert code == 0 and result["team_fitness"] == 1.0
+    # the seed needs one robot, the nine B-C joins two each
+    assert result["joins_by_robots_required"] == [[1, 9, 0]]
+    assert result["cooperative_joins"] == [9] and result["co_hold_steps"][0] > 0
+    assert sum(result["robot_cooperative_joins"]) >= 18
+    code, out, _ = conevo("simulate", "--env", "6", "--controller", "scripted-solo",
+                          "--epochs", "1", "--json")
+    result = json.loads(out)
+    assert result["team_fitness"] == 10 / 75 and result["cooperative_joins"] == [0]
 
 
 def test_a_reader_that_goes_away_is_no_error():

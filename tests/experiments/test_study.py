@@ -107,3 +107,42 @@ def test_results_file_has_the_documented_columns(tmp_path):
     study(tmp_path, runs=1).execute(SerialExecutor())
     rows = read_results(tmp_path / "results.csv")
     assert list(rows[0]) == list(RESULT_COLUMNS) and len(rows) == 4
+
+
+def test_cooperation_is_recorded_in_every_file_of_a_run(tmp_path):
+    import csv
+    import json
+
+    rows = study(tmp_path, runs=1).execute(SerialExecutor())
+    for row in rows:
+        folder = tmp_path / "runs" / f"env{int(row['env']):02d}-{row['method']}-run00"
+        final = json.loads((folder / "final.json").read_text())
+        per_life = final["cooperative_joins_per_lifetime"]
+        assert final["cooperative_joins"] == sum(per_life) / len(per_life)
+        assert float(row["cooperative_joins"]) == final["cooperative_joins"]
+        assert float(row["co_hold_steps"]) == final["co_hold_steps"]
+        assert len(final["joins_by_robots_required"][0]) == 3
+        assert sum(map(sum, final["joins_by_robots_required"])) == sum(final["connections"])
+        with open(folder / "metrics.csv", newline="") as f:
+            metrics = list(csv.DictReader(f))
+        assert all(float(m["best_cooperative_joins"]) >= 0 for m in metrics)
+    floor = json.loads((tmp_path / "controls" / "floor_env06.json").read_text())
+    ceiling = json.loads((tmp_path / "controls" / "ceiling_env06.json").read_text())
+    assert len(floor["cooperative_joins_per_team"]) == len(floor["team_fitness_per_team"])
+    assert ceiling["solo_ceiling"] == 10 / 75
+    assert ceiling["solo_team_fitness"] <= ceiling["solo_ceiling"]
+
+
+def test_runs_finished_by_an_older_conevo_resume_with_empty_cooperation(tmp_path):
+    import json
+
+    first = study(tmp_path, runs=1).execute(SerialExecutor())
+    final_path = tmp_path / "runs" / "env06-neat-run00" / "final.json"
+    final = json.loads(final_path.read_text())
+    for key in ("cooperative_joins", "co_hold_steps", "cooperative_fitness"):
+        del final[key]
+    final_path.write_text(json.dumps(final))
+    again = study(tmp_path, runs=1).execute(Refuse(), resume=True)
+    old = [r for r in again if r["env"] == "6" and r["method"] == "neat"][0]
+    assert old["cooperative_joins"] == "" and old["team_fitness"] == [
+        r for r in first if r["env"] == "6" and r["method"] == "neat"][0]["team_fitness"]

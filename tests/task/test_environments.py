@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from conevo.task.environments import ENVIRONMENTS, Environment, get_environment, robots_required
-from conevo.task.rules import demand_inputs, rule_tables
+from conevo.task.rules import demand_inputs, rule_tables, solo_ceiling
 
 TABLE_I = {1: (5, 5, 0), 2: (4, 5, 1), 3: (3, 5, 2), 4: (2, 5, 3), 5: (1, 5, 4),
            6: (0, 5, 5), 7: (0, 6, 4), 8: (0, 7, 3), 9: (0, 8, 2), 10: (0, 9, 1)}
@@ -72,3 +72,15 @@ def test_join_tables_need_one_two_three_robots():
     assert t.join[0, 0, 1].tolist() == [1, 2, 1]  # a B seed takes position 1
     assert t.join[1, 2, 2].tolist() == [1, 3, 2]  # C joins at the right end first
     assert np.all(t.join[0, 10, :, 2] == 0)
+
+
+def test_solo_ceilings_follow_from_the_rules():
+    # the 1-robot prefix of each schema (the seed included): A-B joins in envs 1-5, the seed
+    # C alone in envs 6-10 (B-C needs two robots)
+    expected = {1: 35 / 35, 2: 28 / 43, 3: 21 / 51, 4: 14 / 59, 5: 7 / 67, 6: 10 / 75,
+                7: 10 / 70, 8: 10 / 65, 9: 10 / 60, 10: 10 / 55}
+    for env_id, value in expected.items():
+        assert solo_ceiling(get_environment(env_id)) == pytest.approx(value)
+    # with two open ends the seed may be of any type: in env 5 (ABCBCBCBCB) a seed C alone
+    # (10) is worth more than the A-B prefix (7)
+    assert solo_ceiling(get_environment(5), "two_ended") == pytest.approx(10 / 67)

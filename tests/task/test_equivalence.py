@@ -106,6 +106,13 @@ def test_cooperative_joins_agree(env_id, collisions):
     out = check_same(params, env, layout.assemble(genes), crowded_trials(
         env, rng, trials=24, blocks=(0.0, 0.03), robots=(0.0, 0.03)))
     assert out.connections.max() >= 3  # env 10: C, then B-C (2 holders), then B-B (3)
+    assert out.co_hold_steps.sum() > 0
+    if env_id == 1:  # A-B joins need one robot: nothing there is cooperative
+        assert out.cooperative_joins().max() == 0 and out.connect_holders.max() >= 2
+    else:
+        assert out.cooperative_joins().max() >= 1
+        assert (out.robot_cooperative_joins.sum(axis=2)
+                >= 2 * out.cooperative_joins()).all()
 
 
 def test_bad_batches_are_rejected():
