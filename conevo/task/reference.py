@@ -150,10 +150,16 @@ class World:
         return x
 
     # ------------------------------------------------------------------ (3)-(6) act
-    def step(self, outputs: np.ndarray) -> None:
-        """Apply the controllers' outputs ``[B, R, 3]`` (values in [0, 1]) for one iteration."""
+    def step(self, outputs: np.ndarray, acting: np.ndarray | None = None) -> None:
+        """Apply the controllers' outputs ``[B, R, 3]`` (values in [0, 1]) for one iteration.
+
+        ``acting [B, R]`` (default: every robot present) picks the robots that act; any other
+        neither grips nor moves by its own step (no motor noise either), as if it had no
+        controller this iteration. A block it co-holds still moves with its other holders.
+        """
         outputs = np.asarray(outputs, dtype=np.float64)
-        active = self.present & ~self.done[:, None]
+        live = self.present & ~self.done[:, None]
+        active = live if acting is None else live & np.asarray(acting, dtype=bool)
         action = np.argmax(outputs, axis=2)       # the highest output wins; ties: lowest index
         self.last_actions = np.where(active, action, -1)
         self.prev_out = np.where(self.present[..., None], outputs, 0.0)
@@ -163,7 +169,7 @@ class World:
         self.move(self.proposed_moves(outputs, moving), moving)
         self.connect(moving)
         for t in range(3):
-            self.hold_steps[..., t] += (active & (self.holding >= 0)
+            self.hold_steps[..., t] += (live & (self.holding >= 0)
                                         & (self.btype[np.maximum(self.holding, 0)] == t))
         self.steps += ~self.done
         self.done |= (self.hi - self.lo) == self.rules.length

@@ -115,6 +115,24 @@ def test_a_holder_that_grips_this_step_adds_zero_to_the_mean():
     assert w.bpos[0, 0] == pytest.approx([0.32, 0.3])
 
 
+def test_a_robot_that_does_not_act_neither_grips_nor_moves_even_under_noise():
+    w = world([[0.3, 0.3], [0.31, 0.315], [0.7, 0.7]], [[0.31, 0.3]], motor_noise=0.005)
+    w.step(np.array([[GRIP, GRIP, STAY]]), np.array([[False, True, True]]))
+    assert w.holding[0].tolist() == [-1, 0, -1] and w.last_actions[0, 0] == -1
+    start = w.rpos[0, :2].copy()
+    for _ in range(5):
+        w.step(np.array([[STAY, STAY, STAY]]), np.array([[False, False, True]]))
+    assert np.array_equal(w.rpos[0, :2], start) and np.array_equal(w.bpos[0, 0], [0.31, 0.3])
+    assert not np.array_equal(w.rpos[0, 2], [0.7, 0.7])            # the noise is on
+    w.step(np.array([[GRIP, STAY, STAY]]))                            # robot 0 co-holds now
+    assert w.holding[0].tolist() == [0, 0, -1]
+    block, robot0 = w.bpos[0, 0].copy(), w.rpos[0, 0].copy()
+    w.step(np.array([[STAY, move(0.01, 0.0), STAY]]), np.array([[False, True, True]]))
+    step = w.bpos[0, 0] - block                                       # robot 1 carries both
+    assert step[0] == pytest.approx(0.005, abs=0.004)
+    assert w.rpos[0, 0] - robot0 == pytest.approx(step)
+
+
 def env10_scene():
     """Env 10 (CBBBBBBBBB): the C block (index 9) and three B blocks in the zone, 4 robots."""
     blocks = np.full((10, 2), 0.9)
