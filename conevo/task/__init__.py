@@ -3,7 +3,8 @@
 ``environments`` (Table I/II), ``params`` (Table III and every reading of the paper's silences),
 ``rules`` (construction lookup tables), ``scenario`` (starting scenes), ``reference`` (the rules
 in NumPy), ``engine`` (the same rules compiled), ``scripted`` (the feasibility ceiling),
-``pettingzoo`` (the task for other learners), ``animation`` (GIFs of a team at work).
+``pettingzoo`` (the task for other learners), ``animation`` (the arena drawn: GIF and
+PettingZoo frames).
 """
 
 from conevo.task.environments import ENVIRONMENTS, Environment, get_environment
