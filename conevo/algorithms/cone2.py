@@ -2,7 +2,7 @@
 
 References:
 - G. Nitschke et al., "Behavioral Heterogeneity, Cooperation, and Collective Construction"
-  (section II, Table III) and ``../shared/spec/decisions.md`` section G, which settles every
+  (section II, Table III) and ``docs/decisions.md`` section G, which settles every
   point the paper leaves open (G1-G9, cited below);
 - team assembly as in Multi-Agent ESP: C. Yong and R. Miikkulainen, "Coevolution of role-based
   cooperation in multi-agent systems", IEEE TAMD 1 (2010), and edmore/cooperative-coevolution

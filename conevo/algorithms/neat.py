@@ -8,7 +8,7 @@ References:
     Complexification", JAIR 21, 2004, Appendix A (threshold steering toward a species count);
     K. O. Stanley's NEAT C++ package (``Population::epoch``, ``Species::reproduce``), read for
     the details the papers leave open;
-    the seed paper's Table III and ``shared/spec/decisions.md`` section H
+    the seed paper's Table III and ``docs/decisions.md`` section H
     (:meth:`NEATConfig.paper`).
 
 One generation (``tell``):
@@ -79,8 +79,8 @@ _PROBABILITIES = (
 class NEATConfig:
     """NEAT's hyper-parameters; the defaults are the seed paper's (use :meth:`paper`).
 
-    Sources of the defaults: T = the seed paper's Table III, H = decisions.md section H,
-    J = JAIR 2004 / NEAT C++ defaults, A = an assumption recorded in decisions.md.
+    Sources of the defaults: T = the seed paper's Table III, H = docs/decisions.md section H,
+    J = JAIR 2004 / NEAT C++ defaults, A = an assumption recorded in docs/decisions.md.
     """
 
     num_inputs: int = 22                  # T: sensor pool (maximum inputs)

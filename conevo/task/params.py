@@ -1,7 +1,7 @@
 """Every parameter of the task model: Table III values and each decision the paper leaves open.
 
 One frozen :class:`TaskParams` holds them all. The defaults are the paper's values and the
-literal reading of ``shared/spec/decisions.md``; every assumption is a named option, validated
+literal reading of ``docs/decisions.md``; every assumption is a named option, validated
 on construction (an unknown option or an impossible value raises ``ValueError`` naming it).
 ``docs/model.md`` explains each option and the decision it follows.
 
