@@ -325,6 +325,37 @@ def dense_forward_lanes(tw_in, tb_hid, tw_out, tb_out, slope, xt, hidden, out):
         flat[q] = sigmoid(flat[q], slope)
 
 
+@numba.njit(cache=True, error_model="numpy")
+def dense_forward_member(w_in, b_hid, w_out, b_out, slope, net, xt, m, hidden, out):
+    """One step of batch network ``net`` for member ``m`` of a team-major layout (no context).
+
+    Reads the inputs ``xt[:, m]`` and writes ``out[:, m]``, like one lane of
+    :func:`dense_forward_lanes` and with the same operations in the same order, so the two
+    give the same bits; ``hidden [H]`` is scratch. It lets a team evaluate only the members
+    whose inputs changed.
+    """
+    n_in = w_in.shape[1]
+    n_hid = w_in.shape[2]
+    n_out = w_out.shape[2]
+    for j in range(n_hid):
+        hidden[j] = b_hid[net, j]
+    for i in range(n_in):
+        xi = xt[i, m]
+        if xi != 0.0:
+            for j in range(n_hid):
+                hidden[j] += xi * w_in[net, i, j]
+    for j in range(n_hid):
+        hidden[j] = sigmoid(hidden[j], slope)
+    for k in range(n_out):
+        out[k, m] = b_out[net, k]
+    for j in range(n_hid):
+        hj = hidden[j]
+        for k in range(n_out):
+            out[k, m] += hj * w_out[net, j, k]
+    for k in range(n_out):
+        out[k, m] = sigmoid(out[k, m], slope)
+
+
 def dense_forward_numpy(nets: DenseNets, x: np.ndarray, hidden: np.ndarray) -> np.ndarray:
     """Vectorised :func:`dense_forward` over a batch: ``x [N, I]``, ``hidden [N, H]`` (updated).
 

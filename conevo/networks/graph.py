@@ -255,16 +255,19 @@ def graph_forward(order, n_compute, in_start, in_src, in_w, slope, act):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def graph_forward_lanes(order, n_compute, in_start, in_src, in_w, slope, net, act):
+def graph_forward_lanes(order, n_compute, in_start, in_src, in_w, slope, net, act, changed):
     """One step of graph ``net`` run by a whole team at once, in place on ``act [slots+1, M]``.
 
     Every member (lane) runs the same graph with its own activations (inputs and bias already
     written; row ``slots`` is scratch), the lanes innermost, so a homogeneous team is one
-    stream of SIMD operations.
+    stream of SIMD operations. ``changed[m]`` is set to whether any node of lane m took a new
+    value (a lane that did not, and whose inputs repeat, is at a fixed point).
     Each lane adds its links in the same order as :func:`graph_forward_row`: the same bits.
     """
     lanes = act.shape[1]
     tmp = act.shape[0] - 1  # the last row is scratch: a self-loop must read the old value
+    for m in range(lanes):
+        changed[m] = False
     for c in range(n_compute[net]):
         node = order[net, c]
         for m in range(lanes):
@@ -275,4 +278,25 @@ def graph_forward_lanes(order, n_compute, in_start, in_src, in_w, slope, net, ac
             for m in range(lanes):
                 act[tmp, m] += w * act[src, m]
         for m in range(lanes):
-            act[node, m] = sigmoid(act[tmp, m], slope)
+            value = sigmoid(act[tmp, m], slope)
+            changed[m] |= value != act[node, m]
+            act[node, m] = value
+
+
+@numba.njit(cache=True, error_model="numpy")
+def graph_forward_lane(order, n_compute, in_start, in_src, in_w, slope, net, act, m):
+    """One step of graph ``net`` for lane ``m`` of ``act [slots(+1), M]`` alone, in place.
+
+    The same sums in the same order as :func:`graph_forward_lanes`; returns whether any node
+    took a new value.
+    """
+    changed = False
+    for c in range(n_compute[net]):
+        s = 0.0
+        for link in range(in_start[net, c], in_start[net, c + 1]):
+            s += in_w[net, link] * act[in_src[net, link], m]
+        value = sigmoid(s, slope)
+        node = order[net, c]
+        changed |= value != act[node, m]
+        act[node, m] = value
+    return changed

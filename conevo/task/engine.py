@@ -1,15 +1,42 @@
 """The task compiled with Numba: the same rules as :mod:`conevo.task.reference`, fast.
 
 Evolution runs here. Trials run in parallel (``prange``), each a sequence of lifetimes of
-``iterations`` steps, every step the phases of the reference in the same order and with the
-same floating-point operations, so both engines agree bit for bit (tested). State is a few
-flat arrays per trial; shapes, for ``R`` robot slots and ``NB`` blocks::
+``iterations`` steps. A step is the phases of the reference, in its order and with the same
+floating-point operations, so both engines agree bit for bit (tested)::
 
-    rpos [R, 2]   bpos [NB, 2]   holding [R] (block index or -1)   connected [NB]
-    credited [NB] prev_out [R, 3] own/step [R, 2]   x [n_inputs]
+    sense    every robot's inputs from the state at t                 (World.observe)
+    think    the networks turn inputs into outputs                     (NetworkPolicy)
+    act      each robot's highest output: a step of its own, or a grip (World.step, .grip)
+    move     group steps, walls, collisions; carried blocks follow     (World.move)
+    connect  delivery credit, then at most one join                    (World.connect)
+    record   holding times and co-held blocks                          (end of World.step)
 
-Scalars travel in one named tuple (:class:`Rules`); the construction rules are the lookup
-tables of :mod:`conevo.task.rules`.
+The arrays of one lifetime, for ``R`` robot slots, ``NB`` blocks, ``n`` schema positions,
+``I`` inputs and ``M`` lanes (R padded to the SIMD width, :func:`lanes_for`):
+
+* the task: :data:`Task` (the reading's scalars) and the environment's ``btype [NB]`` (block
+  types), ``demand [n+1, n+1, 3]`` and ``join [n+1, n+1, 3, 3]`` (:mod:`conevo.task.rules`);
+* the world: ``rpos [R, 2]``, ``bpos [NB, 2]``, ``holding [R]`` (block or -1),
+  ``connected [NB]``, ``credited [NB]``, ``structure [2]`` (lo, hi), ``prev_out [R, 3]``,
+  ``last_grip [R]``, ``moved [R]``, ``own [R, 2]`` (each robot's own step);
+* the team's networks: a :data:`DenseBatch` or a :data:`Graph`, and :data:`Mind`, the inputs
+  ``xt [I, M]`` (robots innermost), the outputs ``out [3, M]`` and their working memory;
+* the logs: ``grips [R, 3]`` (grips of A, B, C), ``switches [R]``, ``hold_steps [R, 3]``
+  (steps holding A, B, C), written every step; and what changes only when a block joins:
+  ``robot_log [R, 4]`` (fitness, reward, shaping, cooperative joins), ``join_log [n, 4]``
+  (iteration, robots required, holders and block of each join), ``tally [3]`` (co-held
+  block-steps, rewards of cooperative joins, network evaluations).
+
+Arrays travel as arguments and the scalars in :data:`Task`: a tuple that holds arrays costs
+reference counting wherever it is passed, and arrays packed as columns of one array defeat
+the compiler's loop optimisations; both measured 10-40 % of the step time in the hot phases
+(docs/performance.md), so the hot phases take plain arrays, one per quantity.
+
+Exact savings. A robot whose inputs are bit for bit those of its previous step, with a network
+that was at a fixed point there (always, for the stateless dense network; for a recurrent
+graph, when no node changed), would compute the same outputs again: its evaluation is skipped
+(``Mind.stable``). Robots far from every object see the same inputs for long stretches, so
+most robot-steps skip their network (docs/performance.md gives the measured shares).
 """
 
 from __future__ import annotations
@@ -21,33 +48,48 @@ from collections import namedtuple
 import numba
 import numpy as np
 from numba import prange
+from numba.extending import overload
 
-from conevo.networks import DenseNets, GraphNets, graph_forward_row
-from conevo.networks.dense import dense_forward_lanes, gather_lanes, lanes_for
-from conevo.networks.graph import graph_forward_lanes
+from conevo.networks import DenseNets, GraphNets
+from conevo.networks.dense import dense_forward_member, lanes_for
+from conevo.networks.graph import graph_forward_lane, graph_forward_lanes
 from conevo.task.environments import Environment
-from conevo.task.noise import gaussian
+from conevo.task.inputs import DEMAND, EXTRA, GRIP, MOVE_Y, PREV_OUT, ROBOT, E, N, S, W, check_batch
+from conevo.task.noise import NOISE_ROBOT_STRIDE, gaussian
 from conevo.task.outcome import Outcome, empty_outcome
 from conevo.task.params import TaskParams
-from conevo.task.reference import NOISE_ROBOT_STRIDE, check_inputs
 from conevo.task.rules import rule_tables
 from conevo.task.trials import Trials
 
-Rules = namedtuple("Rules", [
+Task = namedtuple("Task", [
     "iterations", "range2", "d_min2", "reach2", "robot_r", "block_r", "d_max", "zone_x",
     "zone_y", "zone_r2", "time_decay", "torus", "unit_heading", "collisions", "require_push",
     "wall_sensing", "holding_input", "zone_sensor", "motor_noise", "delivery_credit",
-    "full_credit", "r_max", "length",
+    "full_credit", "r_max", "length", "reward_a", "reward_b", "reward_c",
 ])
+#: The networks as the compiled code reads them, one tuple type per kind.
+DenseBatch = namedtuple("DenseBatch", ["w_in", "b_hid", "w_out", "b_out", "slope"])
+Graph = namedtuple("Graph", ["order", "n_compute", "in_start", "in_src", "in_w", "slope",
+                             "n_pool"])
+#: The team's networks at work: inputs ``xt`` and their previous values ``x_prev [I, M]``,
+#: ``stable [M]`` (the last evaluation was a fixed point), ``changed [M]`` (needs evaluating
+#: now), outputs ``out [3, M]``, ``work`` (hidden units or graph activations).
+Mind = namedtuple("Mind", ["xt", "x_prev", "stable", "changed", "out", "work"])
 
-_N, _S, _E, _W = 0, 1, 2, 3
-_ZONE_NONE, _ZONE_INVERSE, _ZONE_BINARY = 0, 1, 2
+ZONE_NONE, ZONE_INVERSE, ZONE_BINARY = 0, 1, 2
+_ZONE_CODES = {"none": ZONE_NONE, "inverse_square": ZONE_INVERSE, "binary": ZONE_BINARY}
+#: Columns of the logs (see the module docstring).
+FITNESS, REWARD, SHAPING, COOP_JOINS = 0, 1, 2, 3
+JOIN_TIME, JOIN_REQUIRED, JOIN_HOLDERS, JOIN_BLOCK = 0, 1, 2, 3
+CO_HOLD, COOP_REWARD, EVALUATIONS = 0, 1, 2
+#: A homogeneous team evaluates its graphs in one SIMD pass when at least this many robots
+#: need it, else robot by robot (both give the same bits; this only picks the faster).
+_LANES_FROM = 4
 
 
-def make_rules(params: TaskParams, env: Environment) -> Rules:
+def make_task(params: TaskParams, env: Environment) -> Task:
     """The engine's scalars for ``params`` in ``env``."""
-    zone = {"none": _ZONE_NONE, "inverse_square": _ZONE_INVERSE, "binary": _ZONE_BINARY}
-    return Rules(
+    return Task(
         iterations=int(params.iterations),
         range2=params.sensor_range * params.sensor_range,
         d_min2=params.min_observation_distance * params.min_observation_distance,
@@ -58,11 +100,20 @@ def make_rules(params: TaskParams, env: Environment) -> Rules:
         torus=params.walls == "torus", unit_heading=params.move_mode == "unit_heading",
         collisions=params.robot_collisions, require_push=params.require_push,
         wall_sensing=params.wall_sensing, holding_input=params.holding_input,
-        zone_sensor=zone[params.zone_sensor], motor_noise=float(params.motor_noise),
+        zone_sensor=_ZONE_CODES[params.zone_sensor], motor_noise=float(params.motor_noise),
         delivery_credit=float(params.delivery_credit),
         full_credit=params.cooperator_credit == "full", r_max=env.r_max,
-        length=len(env.schema),
+        length=len(env.schema), reward_a=float(params.rewards[0]),
+        reward_b=float(params.rewards[1]), reward_c=float(params.rewards[2]),
     )
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _reward(task, kind):
+    """The reward of a block of type ``kind`` (0 = A, 1 = B, 2 = C; Table III)."""
+    if kind == 0:
+        return task.reward_a
+    return task.reward_b if kind == 1 else task.reward_c
 
 
 # ---------------------------------------------------------------------- geometry
@@ -87,14 +138,14 @@ def _dist2(torus, ax, ay, bx, by):
 def _quadrant(dx, dy):
     """E = (-45, 45] degrees, N = (45, 135], W = (135, 225], S = (225, 315]; (0, 0) is E."""
     if dx > 0 and -dx < dy and dy <= dx:
-        return _E
+        return E
     if dy > 0 and -dy <= dx and dx < dy:
-        return _N
+        return N
     if dx < 0 and dx <= dy and dy < -dx:
-        return _W
+        return W
     if dy < 0 and dy < dx and dx <= -dy:
-        return _S
-    return _E
+        return S
+    return E
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
@@ -104,17 +155,17 @@ def _value(d2, d_min2):
 
 
 # ---------------------------------------------------------------------- (1) sense
-@numba.njit(cache=True, error_model="numpy")
-def sense(rules, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, px, py,
-          d2, near):
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, buf, near):
     """Inputs of every robot from the state at t (decisions C1-C7), into ``xt [I, M]``.
 
-    ``xt`` is input-major with robots innermost (the layout the team's networks read). The
-    distances from one object to every robot are computed in one SIMD-friendly pass; only
-    the few objects within sensor range are then looked at one by one. ``px, py, d2 [M]``
-    and ``near [M, 4]`` are scratch.
+    ``demand [3]`` is this step's row of the demand table; ``buf [3, M]`` (x, y, squared
+    distance per lane) and ``near [R, 4]`` are scratch. The distances from one object to
+    every robot are computed in one SIMD-friendly pass; only the few objects within sensor
+    range are then looked at one by one.
     """
     lanes = xt.shape[1]
+    px, py, d2 = buf[0], buf[1], buf[2]
     xt[:, :] = 0.0
     for m in range(n):
         px[m] = rpos[m, 0]
@@ -125,12 +176,12 @@ def sense(rules, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt,
         bx = bpos[b, 0]
         by = bpos[b, 1]
         for m in range(lanes):
-            d2[m] = _dist2(rules.torus, px[m], py[m], bx, by)
+            d2[m] = _dist2(task.torus, px[m], py[m], bx, by)
         for m in range(n):
-            if d2[m] <= rules.range2 and holding[m] != b:
-                dx, dy = _delta(rules.torus, px[m], py[m], bx, by)
+            if d2[m] <= task.range2 and holding[m] != b:
+                dx, dy = _delta(task.torus, px[m], py[m], bx, by)
                 slot = 4 * btype[b] + _quadrant(dx, dy)
-                v = _value(d2[m], rules.d_min2)
+                v = _value(d2[m], task.d_min2)
                 if v > xt[slot, m]:  # the value falls with distance: the nearest is largest
                     xt[slot, m] = v
     near[:, :] = np.inf
@@ -138,100 +189,220 @@ def sense(rules, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt,
         ox = px[j]
         oy = py[j]
         for m in range(lanes):
-            d2[m] = _dist2(rules.torus, px[m], py[m], ox, oy)
+            d2[m] = _dist2(task.torus, px[m], py[m], ox, oy)
         for m in range(n):
-            if d2[m] <= rules.range2 and m != j:
-                dx, dy = _delta(rules.torus, px[m], py[m], ox, oy)
+            if d2[m] <= task.range2 and m != j:
+                dx, dy = _delta(task.torus, px[m], py[m], ox, oy)
                 q = _quadrant(dx, dy)
                 if d2[m] < near[m, q]:
                     near[m, q] = d2[m]
     for m in range(n):
-        if rules.wall_sensing:
+        if task.wall_sensing:
             walls = (1.0 - py[m], py[m], 1.0 - px[m], px[m])  # N, S, E, W
             for q in range(4):
                 w2 = walls[q] * walls[q]
-                if w2 <= rules.range2 and w2 < near[m, q]:
+                if w2 <= task.range2 and w2 < near[m, q]:
                     near[m, q] = w2
         for q in range(4):
             if near[m, q] < np.inf:
-                xt[15 + q, m] = _value(near[m, q], rules.d_min2)
-        xt[12, m] = demand[0]
-        xt[13, m] = demand[1]
-        xt[14, m] = demand[2]
-        xt[19, m] = prev_out[m, 0]
-        xt[20, m] = prev_out[m, 1]
-        xt[21, m] = prev_out[m, 2]
-        col = 22
-        if rules.holding_input:
+                xt[ROBOT + q, m] = _value(near[m, q], task.d_min2)
+        for k in range(3):
+            xt[DEMAND + k, m] = demand[k]
+            xt[PREV_OUT + k, m] = prev_out[m, k]
+        col = EXTRA
+        if task.holding_input:
             xt[col, m] = 1.0 if holding[m] >= 0 else 0.0
             col += 1
-        if rules.zone_sensor != _ZONE_NONE:
-            dx, dy = _delta(rules.torus, px[m], py[m], rules.zone_x, rules.zone_y)
+        if task.zone_sensor != ZONE_NONE:
+            dx, dy = _delta(task.torus, px[m], py[m], task.zone_x, task.zone_y)
             q = _quadrant(dx, dy)
-            if rules.zone_sensor == _ZONE_BINARY:
+            if task.zone_sensor == ZONE_BINARY:
                 xt[col + q, m] = 1.0
             else:
-                xt[col + q, m] = _value(dx * dx + dy * dy, rules.d_min2)
+                xt[col + q, m] = _value(dx * dx + dy * dy, task.d_min2)
 
 
-# ---------------------------------------------------------------------- (3) grip
+# ---------------------------------------------------------------------- (2) think
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _needs_thought(mind, n):
+    """Mark in ``mind.changed`` the robots whose inputs or state changed; return how many.
+
+    The others would compute what they computed last step (see the module docstring).
+    """
+    xt, x_prev, stable, changed = mind.xt, mind.x_prev, mind.stable, mind.changed
+    count = 0
+    for m in range(n):
+        fresh = not stable[m]
+        if not fresh:
+            for i in range(xt.shape[0]):
+                if xt[i, m] != x_prev[i, m]:
+                    fresh = True
+                    break
+        changed[m] = fresh
+        if fresh:
+            count += 1
+            for i in range(xt.shape[0]):
+                x_prev[i, m] = xt[i, m]
+    return count
+
+
 @numba.njit(cache=True, error_model="numpy")
-def grip(rules, i, rpos, bpos, btype, holding, connected, grips, switches, last_grip):
-    """Release the held block, or grip the nearest block in reach (decisions D4, J1)."""
-    if holding[i] >= 0:
-        holding[i] = -1
-        return
-    best = -1
-    best2 = np.inf
-    for b in range(bpos.shape[0]):
-        if connected[b]:
-            continue
-        d2 = _dist2(rules.torus, rpos[i, 0], rpos[i, 1], bpos[b, 0], bpos[b, 1])
-        if d2 <= rules.reach2 and d2 < best2:
-            best2 = d2
-            best = b
-    if best >= 0:
-        holding[i] = best
-        kind = btype[best]
-        grips[i, kind] += 1
-        if last_grip[i] >= 0 and last_grip[i] != kind:
-            switches[i] += 1
-        last_grip[i] = kind
+def think_dense(nets, rows, n, mind):
+    """Dense networks (CONE-2): ``mind.out[:, m]`` for every robot whose inputs changed,
+    one robot at a time (``mind.work [1, H]``: hidden units, contiguous so that a neuron
+    layer is one SIMD loop); returns how many there were."""
+    count = _needs_thought(mind, n)
+    if count == 0:
+        return 0
+    xt, out, changed, stable, hidden = (mind.xt, mind.out, mind.changed, mind.stable,
+                                        mind.work[0])
+    w_in, b_hid, w_out, b_out, slope = nets.w_in, nets.b_hid, nets.w_out, nets.b_out, nets.slope
+    for m in range(n):
+        if changed[m]:
+            dense_forward_member(w_in, b_hid, w_out, b_out, slope, rows[m], xt, m, hidden, out)
+            stable[m] = True  # no state: the same inputs always give the same outputs
+    return count
 
 
-# ---------------------------------------------------------------------- (4) move
 @numba.njit(cache=True, error_model="numpy")
-def proposed_move(rules, out_x, out_y, key, step, i):
-    """Robot ``i``'s own step from its outputs MO-0 and MO-1 (decisions D3, N3)."""
+def think_graph(nets, rows, n, mind):
+    """Graph networks (NEAT): ``mind.out[:, m]`` for every robot whose inputs or recurrent
+    state changed; ``mind.work [slots+1, M]`` holds each robot's activations. Returns how
+    many robots were evaluated."""
+    count = _needs_thought(mind, n)
+    if count == 0:
+        return 0
+    act, xt, out, changed, stable = mind.work, mind.xt, mind.out, mind.changed, mind.stable
+    order, n_compute, in_start, in_src, in_w = (nets.order, nets.n_compute, nets.in_start,
+                                                nets.in_src, nets.in_w)
+    p = nets.n_pool
+    homogeneous = True
+    for m in range(n):
+        if rows[m] != rows[0]:
+            homogeneous = False
+    together = homogeneous and count >= _LANES_FROM
+    for m in range(n):
+        if changed[m] or together:
+            for k in range(p):
+                act[k, m] = xt[k, m]
+            act[p, m] = 1.0
+    if together:
+        graph_forward_lanes(order, n_compute, in_start, in_src, in_w, nets.slope, rows[0], act,
+                            changed)
+        for m in range(n):
+            stable[m] = not changed[m]
+    else:
+        for m in range(n):
+            if changed[m]:
+                stable[m] = not graph_forward_lane(order, n_compute, in_start, in_src, in_w,
+                                                   nets.slope, rows[m], act, m)
+    for m in range(n):
+        for k in range(3):
+            out[k, m] = act[p + 1 + k, m]
+    return count
+
+
+def think(nets, rows, n, mind):
+    """The networks' step: :func:`think_dense` or :func:`think_graph`, by the batch's kind
+    (compiled code picks the function from the tuple type, once, when it compiles)."""
+    return (think_dense if isinstance(nets, DenseBatch) else think_graph)(nets, rows, n, mind)
+
+
+@overload(think, jit_options={"cache": True, "error_model": "numpy"})
+def _think_of_kind(nets, rows, n, mind):
+    fn = think_dense if nets.instance_class is DenseBatch else think_graph
+    return lambda nets, rows, n, mind: fn(nets, rows, n, mind)
+
+
+
+# ---------------------------------------------------------------------- (3) act
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def own_step(task, out_x, out_y, key, t, i):
+    """Robot ``i``'s own step at iteration ``t`` from its outputs MO-0, MO-1 (D3, N3)."""
     vx = out_x - 0.5
     vy = out_y - 0.5
-    if rules.unit_heading:
+    if task.unit_heading:
         norm = math.sqrt(vx * vx + vy * vy)
         if norm > 0:
-            dx = (vx / norm) * rules.d_max
-            dy = (vy / norm) * rules.d_max
+            dx = (vx / norm) * task.d_max
+            dy = (vy / norm) * task.d_max
         else:
             dx = 0.0
             dy = 0.0
     else:
-        dx = rules.d_max * vx
-        dy = rules.d_max * vy
-    if rules.motor_noise > 0:
-        base = (np.uint64(step) * np.uint64(NOISE_ROBOT_STRIDE) + np.uint64(i)) * np.uint64(2)
-        dx = dx + rules.motor_noise * gaussian(key, base)
-        dy = dy + rules.motor_noise * gaussian(key, base + np.uint64(1))
+        dx = task.d_max * vx
+        dy = task.d_max * vy
+    if task.motor_noise > 0:
+        base = (np.uint64(t - 1) * np.uint64(NOISE_ROBOT_STRIDE) + np.uint64(i)) * np.uint64(2)
+        dx = dx + task.motor_noise * gaussian(key, base)
+        dy = dy + task.motor_noise * gaussian(key, base + np.uint64(1))
     return dx, dy
 
 
-@numba.njit(cache=True, error_model="numpy")
-def move(rules, n, rpos, bpos, holding, own, step, total, count, lo_b, hi_b, blocked_b,
-         blocked_r):
-    """Move robots and carried blocks: group mean, walls, collisions (decisions B6, D5, N4).
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def decide(task, n, out, t, key, prev_out, moved, own, gripping):
+    """Each robot's highest output wins (decisions D2): ``gripping[i]``, or its own step."""
+    for i in range(n):
+        action = 0
+        if out[MOVE_Y, i] > out[0, i]:
+            action = MOVE_Y
+        if out[GRIP, i] > out[action, i]:
+            action = GRIP
+        for k in range(3):
+            prev_out[i, k] = out[k, i]
+        gripping[i] = action == GRIP
+        moved[i] = action != GRIP
+        if action == GRIP:
+            own[i, 0] = 0.0
+            own[i, 1] = 0.0
+        else:
+            own[i, 0], own[i, 1] = own_step(task, out[0, i], out[1, i], key, t, i)
 
-    ``own [R, 2]`` holds each robot's own step; the rest are scratch arrays. Only held blocks
-    move, so only their entries of the per-block scratch are computed.
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def grip(task, n, gripping, rpos, bpos, btype, holding, connected, last_grip, grips,
+         switches):
+    """Robots that grip release their block, or take the nearest one in reach (D4, J1).
+
+    A block may be held by any number of robots, so the order in which they grip does not
+    matter; each successful grip is logged for the specialisation metric. Returns whether
+    any robot took or let go of a block.
     """
-    r = rules.robot_r
+    changed = False
+    for i in range(n):
+        if not gripping[i]:
+            continue
+        if holding[i] >= 0:
+            holding[i] = -1
+            changed = True
+            continue
+        best = -1
+        best2 = np.inf
+        for b in range(bpos.shape[0]):
+            if connected[b]:
+                continue
+            d2 = _dist2(task.torus, rpos[i, 0], rpos[i, 1], bpos[b, 0], bpos[b, 1])
+            if d2 <= task.reach2 and d2 < best2:
+                best2 = d2
+                best = b
+        if best >= 0:
+            holding[i] = best
+            kind = btype[best]
+            grips[i, kind] += 1
+            if last_grip[i] >= 0 and last_grip[i] != kind:
+                switches[i] += 1
+            last_grip[i] = kind
+            changed = True
+    return changed
+
+
+# ---------------------------------------------------------------------- (4) move
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _group_steps(n, holding, own, step, total, count):
+    """The step of every robot: its own, or the mean of its block's holders (decisions D5).
+
+    ``total [NB, 2]`` and ``count [NB]`` gather the holders' steps of each held block.
+    """
     for i in range(n):
         b = holding[i]
         if b >= 0:
@@ -254,72 +425,100 @@ def move(rules, n, rpos, bpos, holding, own, step, total, count, lo_b, hi_b, blo
             step[i, 0] = own[i, 0]
             step[i, 1] = own[i, 1]
 
-    if not rules.torus:
-        h = rules.block_r
-        for i in range(n):
-            b = holding[i]
-            if b >= 0:
-                for a in range(2):
-                    lo_b[b, a] = h - bpos[b, a]
-                    hi_b[b, a] = (1.0 - h) - bpos[b, a]
-        for i in range(n):
-            b = holding[i]
-            if b >= 0:
-                for a in range(2):
-                    lo_b[b, a] = max(lo_b[b, a], r - rpos[i, a])
-                    hi_b[b, a] = min(hi_b[b, a], (1.0 - r) - rpos[i, a])
-        for i in range(n):
-            b = holding[i]
-            for a in range(2):
-                if b >= 0:
-                    lo = lo_b[b, a]
-                    hi = hi_b[b, a]
-                else:
-                    lo = r - rpos[i, a]
-                    hi = (1.0 - r) - rpos[i, a]
-                step[i, a] = min(max(step[i, a], lo), hi)
 
-    if rules.collisions:
-        limit = 4 * r * r
-        # robots further apart than ``reach`` on either axis cannot touch after this step:
-        # skip them (the margin is far above rounding error, so no decision changes)
-        longest = 0.0
-        for i in range(n):
-            longest = max(longest, abs(step[i, 0]) + abs(step[i, 1]))
-        reach = 2 * r + 2 * longest + 1e-9
-        for i in range(n):
-            b = holding[i]
-            if b >= 0:
-                blocked_b[b] = False
-        for i in range(n):
-            nx = rpos[i, 0] + step[i, 0]
-            ny = rpos[i, 1] + step[i, 1]
-            clash = False
-            for j in range(n):
-                if j == i or (holding[i] >= 0 and holding[i] == holding[j]):
-                    continue
-                dx, dy = _delta(rules.torus, rpos[i, 0], rpos[i, 1], rpos[j, 0], rpos[j, 1])
-                if abs(dx) > reach or abs(dy) > reach:
-                    continue
-                bound2 = min(limit, dx * dx + dy * dy)
-                if _dist2(rules.torus, nx, ny, rpos[j, 0], rpos[j, 1]) < bound2 or _dist2(
-                        rules.torus, nx, ny, rpos[j, 0] + step[j, 0],
-                        rpos[j, 1] + step[j, 1]) < bound2:
-                    clash = True
-                    break
-            blocked_r[i] = clash
-            if clash and holding[i] >= 0:
-                blocked_b[holding[i]] = True
-        for i in range(n):
-            b = holding[i]
-            if (b >= 0 and blocked_b[b]) or (b < 0 and blocked_r[i]):
-                step[i, 0] = 0.0
-                step[i, 1] = 0.0
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _clamp_to_walls(task, n, rpos, bpos, holding, step, bounds):
+    """Cut each group's step so that its robots and block stay inside (decisions B1).
 
+    ``bounds [NB, 4]`` holds the lowest and highest step of each held block's group per axis.
+    """
+    r = task.robot_r
+    h = task.block_r
     for i in range(n):
+        b = holding[i]
+        if b >= 0:
+            for a in range(2):
+                bounds[b, a] = h - bpos[b, a]
+                bounds[b, 2 + a] = (1.0 - h) - bpos[b, a]
+    for i in range(n):
+        b = holding[i]
+        if b >= 0:
+            for a in range(2):
+                bounds[b, a] = max(bounds[b, a], r - rpos[i, a])
+                bounds[b, 2 + a] = min(bounds[b, 2 + a], (1.0 - r) - rpos[i, a])
+    for i in range(n):
+        b = holding[i]
+        for a in range(2):
+            if b >= 0:
+                lo = bounds[b, a]
+                hi = bounds[b, 2 + a]
+            else:
+                lo = r - rpos[i, a]
+                hi = (1.0 - r) - rpos[i, a]
+            step[i, a] = min(max(step[i, a], lo), hi)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _stop_collisions(task, n, rpos, holding, step, blocked_b, blocked_r):
+    """A robot whose new disc would overlap another's old or new one stays, with its group
+    (decisions B6); robots that already overlap may move apart."""
+    r = task.robot_r
+    limit = 4 * r * r
+    # robots further apart than ``reach`` on either axis cannot touch after this step:
+    # skip them (the margin is far above rounding error, so no decision changes)
+    longest = 0.0
+    for i in range(n):
+        longest = max(longest, abs(step[i, 0]) + abs(step[i, 1]))
+    reach = 2 * r + 2 * longest + 1e-9
+    for i in range(n):
+        b = holding[i]
+        if b >= 0:
+            blocked_b[b] = False
+    for i in range(n):
+        nx = rpos[i, 0] + step[i, 0]
+        ny = rpos[i, 1] + step[i, 1]
+        clash = False
+        for j in range(n):
+            if j == i or (holding[i] >= 0 and holding[i] == holding[j]):
+                continue
+            dx, dy = _delta(task.torus, rpos[i, 0], rpos[i, 1], rpos[j, 0], rpos[j, 1])
+            if abs(dx) > reach or abs(dy) > reach:
+                continue
+            bound2 = min(limit, dx * dx + dy * dy)
+            if _dist2(task.torus, nx, ny, rpos[j, 0], rpos[j, 1]) < bound2 or _dist2(
+                    task.torus, nx, ny, rpos[j, 0] + step[j, 0],
+                    rpos[j, 1] + step[j, 1]) < bound2:
+                clash = True
+                break
+        blocked_r[i] = clash
+        if clash and holding[i] >= 0:
+            blocked_b[holding[i]] = True
+    for i in range(n):
+        b = holding[i]
+        if (b >= 0 and blocked_b[b]) or (b < 0 and blocked_r[i]):
+            step[i, 0] = 0.0
+            step[i, 1] = 0.0
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def move(task, n, rpos, bpos, holding, own, step, total, count, bounds, blocked_b, blocked_r):
+    """Move robots and carried blocks: group mean, walls, collisions (decisions B6, D5, N4).
+
+    Only held blocks move, so only their rows of the per-block scratch are computed. Returns
+    whether any robot (and so any block) moved.
+    """
+    _group_steps(n, holding, own, step, total, count)
+    if not task.torus:
+        _clamp_to_walls(task, n, rpos, bpos, holding, step, bounds)
+    if task.collisions:
+        _stop_collisions(task, n, rpos, holding, step, blocked_b, blocked_r)
+    moving = False
+    for i in range(n):
+        if step[i, 0] != 0.0 or step[i, 1] != 0.0:
+            moving = True
         rpos[i, 0] = rpos[i, 0] + step[i, 0]
         rpos[i, 1] = rpos[i, 1] + step[i, 1]
-        if rules.torus:
+        if task.torus:
             rpos[i, 0] = rpos[i, 0] - math.floor(rpos[i, 0])
             rpos[i, 1] = rpos[i, 1] - math.floor(rpos[i, 1])
     # every holder of a block has the same step: move each held block once, by it
@@ -328,34 +527,26 @@ def move(rules, n, rpos, bpos, holding, own, step, total, count, lo_b, hi_b, blo
         if b >= 0 and count[b] > 0.0:
             bpos[b, 0] = bpos[b, 0] + step[i, 0]
             bpos[b, 1] = bpos[b, 1] + step[i, 1]
-            if rules.torus:
+            if task.torus:
                 bpos[b, 0] = bpos[b, 0] - math.floor(bpos[b, 0])
                 bpos[b, 1] = bpos[b, 1] - math.floor(bpos[b, 1])
             count[b] = 0.0
+    return moving
 
 
 # ---------------------------------------------------------------------- (5) connect
-@numba.njit(cache=True, error_model="numpy")
-def connect(rules, t, n, bpos, btype, reward_of, holding, moved, connected, credited,
-            structure, join, fitness, reward, shaping, connect_time, connect_required,
-            connect_holders, coop, robot_coop):
-    """Delivery credit, then at most one connection (decisions E2-E5, F1-F3, N8).
-
-    ``structure`` is ``[lo, hi]``; ``coop[0]`` adds up the rewards of cooperative joins.
-    Returns True when the schema is complete.
-    """
-    decay = 1.0 - rules.time_decay * (t / rules.iterations)
-    lo = structure[0]
-    hi = structure[1]
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def joining_block(task, t, n, bpos, btype, join, holding, moved, connected, credited,
+                  structure, robot_log):
+    """Pay delivery credit to held blocks arriving in the zone (decisions N8); return the
+    block that joins this step (most pushing holders, then the lowest id) or -1 (E4), and
+    whether any credit was paid."""
+    decay = 1.0 - task.time_decay * (t / task.iterations)
+    lo, hi = structure[0], structure[1]
+    nb = bpos.shape[0]
     best = -1
     best_score = -1
-    nb = bpos.shape[0]
-    held = False
-    for i in range(n):
-        if holding[i] >= 0:
-            held = True
-    if not held:
-        return False
+    paid = False
     for b in range(nb):
         if connected[b]:
             continue
@@ -368,243 +559,250 @@ def connect(rules, t, n, bpos, btype, reward_of, holding, moved, connected, cred
                     pushing += 1
         if holders == 0:
             continue
-        if _dist2(rules.torus, bpos[b, 0], bpos[b, 1], rules.zone_x, rules.zone_y) \
-                > rules.zone_r2:
+        if _dist2(task.torus, bpos[b, 0], bpos[b, 1], task.zone_x, task.zone_y) > task.zone_r2:
             continue
-        share = 1.0 if rules.full_credit else 1.0 / holders
-        if rules.delivery_credit > 0 and not credited[b]:
-            value = rules.delivery_credit * (reward_of[b] * decay)
+        share = 1.0 if task.full_credit else 1.0 / holders
+        if task.delivery_credit > 0 and not credited[b]:
+            value = task.delivery_credit * (_reward(task, btype[b]) * decay)
             for i in range(n):
                 if holding[i] == b:
-                    shaping[i] += value * share
+                    robot_log[i, SHAPING] += value * share
             credited[b] = True
+            paid = True
         need = join[lo, hi, btype[b], 2]
-        if not rules.require_push:
+        if not task.require_push:
             pushing = holders
         if need > 0 and pushing >= need:
             score = pushing * (nb + 1) + (nb - b)
             if score > best_score:
                 best_score = score
                 best = b
-    if best < 0:
-        return False
-    b = best
+    return best, paid
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def connect(task, t, n, b, btype, join, holding, connected, structure, robot_log, join_log,
+            tally):
+    """Join block ``b`` (decisions E2-E5, F1-F3): it leaves the arena and frees its holders,
+    who share its reward; the join is logged with the robots it required and had. Returns
+    True when the schema is complete."""
+    decay = 1.0 - task.time_decay * (t / task.iterations)
+    lo, hi = structure[0], structure[1]
     holders = 0
     for i in range(n):
         if holding[i] == b:
             holders += 1
-    share = 1.0 if rules.full_credit else 1.0 / holders
-    need = join[lo, hi, btype[b], 2]
+    share = 1.0 if task.full_credit else 1.0 / holders
+    kind = btype[b]
+    value = _reward(task, kind)
+    need = join[lo, hi, kind, 2]
     connected[b] = True
-    connect_time[hi - lo] = t
-    connect_required[hi - lo] = need
-    connect_holders[hi - lo] = holders
+    join_log[hi - lo, JOIN_TIME] = t
+    join_log[hi - lo, JOIN_REQUIRED] = need
+    join_log[hi - lo, JOIN_HOLDERS] = holders
+    join_log[hi - lo, JOIN_BLOCK] = b
     if need >= 2:
-        coop[0] += reward_of[b]
-    structure[0] = join[lo, hi, btype[b], 0]
-    structure[1] = join[lo, hi, btype[b], 1]
+        tally[COOP_REWARD] += value
+    structure[0] = join[lo, hi, kind, 0]
+    structure[1] = join[lo, hi, kind, 1]
     for i in range(n):
         if holding[i] == b:
-            fitness[i] += (reward_of[b] * decay) * share
-            reward[i] += reward_of[b] * share
+            robot_log[i, FITNESS] += (value * decay) * share
+            robot_log[i, REWARD] += value * share
             if need >= 2:
-                robot_coop[i] += 1
+                robot_log[i, COOP_JOINS] += 1.0
             holding[i] = -1
-    return structure[1] - structure[0] == rules.length
+    return structure[1] - structure[0] == task.length
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _any_held(holding, n):
+    """Whether any robot holds a block (else nothing can be delivered or joined)."""
+    for i in range(n):
+        if holding[i] >= 0:
+            return True
+    return False
+
+
+# ---------------------------------------------------------------------- (6) record
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def record(n, btype, holding, hold_steps, count, tally):
+    """Holding time per robot and block type; block-steps with two or more holders
+    (``count [NB]`` is the per-block scratch of :func:`move`, zero between steps)."""
+    for i in range(n):
+        b = holding[i]
+        if b >= 0:
+            hold_steps[i, btype[b]] += 1
+            count[b] += 1.0
+    for i in range(n):
+        b = holding[i]
+        if b >= 0:
+            if count[b] >= 2.0:
+                tally[CO_HOLD] += 1.0
+            count[b] = 0.0
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def record_idle(n, btype, holding, hold_steps, count, tally, steps):
+    """What :func:`record` would log over ``steps`` more steps of a world that stands still."""
+    for i in range(n):
+        b = holding[i]
+        if b >= 0:
+            hold_steps[i, btype[b]] += steps
+            count[b] += 1.0
+    for i in range(n):
+        b = holding[i]
+        if b >= 0:
+            if count[b] >= 2.0:
+                tally[CO_HOLD] += steps
+            count[b] = 0.0
 
 
 # ---------------------------------------------------------------------- lifetimes
 @numba.njit(cache=True, error_model="numpy")
-def _lifetime(rules, kind, row_of, n, rpos, bpos, key, btype, reward_of, demand, join,
-              w_in, w_ctx, b_hid, w_out, b_out, slope,
-              order, n_compute, in_start, in_src, in_w, n_slots, n_pool,
-              fitness, reward, shaping, grips, switches, hold_steps, connect_time,
-              connect_required, connect_holders, robot_coop):
-    """One lifetime of one trial; returns (steps run, connections, connected rewards,
-    co-held block-steps, rewards of cooperative joins)."""
-    nb = bpos.shape[0]
-    r_slots = row_of.shape[0]
+def lifetime(task, env, nets, rows, n, start, mind, logs):
+    """One lifetime of one trial, phase by phase; returns the iterations it ran.
+
+    Without motor noise a step in which no network had new inputs, no robot moved, gripped
+    or let go and no block was credited or joined leaves the world as it found it, so every
+    later step would repeat it exactly: the lifetime then ends at once with the logs of
+    those steps (the holding times and co-held block-steps they would add).
+
+    ``env`` is ``(btype, demand, join)``, ``start`` ``(robots, blocks, noise key)`` and
+    ``logs`` ``(grips, switches, hold_steps, robot_log, join_log, tally)``, filled in place.
+    """
+    btype, demand, join = env
+    robots, blocks, key = start
+    grips, switches, hold_steps, robot_log, join_log, tally = logs
+    xt, out = mind.xt, mind.out
+    r_slots, nb, lanes = robots.shape[0], blocks.shape[0], xt.shape[1]
+    # the world
+    rpos = robots.copy()
+    bpos = blocks.copy()
     holding = np.full(r_slots, -1, np.int64)
-    last_grip = np.full(r_slots, -1, np.int64)
     connected = np.zeros(nb, np.bool_)
     credited = np.zeros(nb, np.bool_)
-    moved = np.zeros(r_slots, np.bool_)
+    structure = np.zeros(2, np.int64)
     prev_out = np.zeros((r_slots, 3))
-    outs = np.zeros((r_slots, 3))
+    last_grip = np.full(r_slots, -1, np.int64)
+    moved = np.zeros(r_slots, np.bool_)
     own = np.zeros((r_slots, 2))
+    # scratch
+    buf = np.zeros((3, lanes))
+    near = np.zeros((r_slots, 4))
+    gripping = np.zeros(r_slots, np.bool_)
     step = np.zeros((r_slots, 2))
     total = np.zeros((nb, 2))
     count = np.zeros(nb)
-    lo_b = np.zeros((nb, 2))
-    hi_b = np.zeros((nb, 2))
+    bounds = np.zeros((nb, 4))
     blocked_b = np.zeros(nb, np.bool_)
     blocked_r = np.zeros(r_slots, np.bool_)
-    near = np.zeros((r_slots, 4))
-    lanes = lanes_for(r_slots)
-    n_in = w_in.shape[1] if kind == 0 else n_pool
-    n_hid = w_in.shape[2]
-    xt = np.zeros((n_in, lanes))
-    hidden = np.zeros((n_hid, lanes))
-    out_t = np.zeros((3, lanes))
-    tw_in = np.zeros((n_in if kind == 0 else 1, n_hid, lanes))
-    tb_hid = np.zeros((n_hid, lanes))
-    tw_out = np.zeros((n_hid, 3, lanes))
-    tb_out = np.zeros((3, lanes))
-    if kind == 0:
-        gather_lanes(w_in, b_hid, w_out, b_out, row_of, n, tw_in, tb_hid, tw_out, tb_out)
-    act = np.zeros((r_slots, n_slots))
-    act_t = np.zeros((n_slots + 1, lanes))
-    same_net = kind == 1
-    for i in range(n):
-        if row_of[i] != row_of[0]:
-            same_net = False
-    px = np.zeros(lanes)
-    py = np.zeros(lanes)
-    d2 = np.zeros(lanes)
-    structure = np.zeros(2, np.int64)
-    coop = np.zeros(1)
-    co_hold = 0
-    steps = 0
-    for t in range(1, rules.iterations + 1):
-        d = demand[structure[0], structure[1]]
-        # (1) sense: every robot reads the state at t
-        sense(rules, n, rpos, bpos, btype, holding, connected, d, prev_out, xt, px, py, d2,
-              near)
-        # (2) think
-        if kind == 0:
-            dense_forward_lanes(tw_in, tb_hid, tw_out, tb_out, slope, xt, hidden, out_t)
-            for i in range(n):
-                for k in range(3):
-                    outs[i, k] = out_t[k, i]
-        elif same_net:  # a homogeneous team: one graph in SIMD lanes
-            for k in range(n_pool):
-                for i in range(lanes):
-                    act_t[k, i] = xt[k, i]
-            for i in range(lanes):
-                act_t[n_pool, i] = 1.0
-            graph_forward_lanes(order, n_compute, in_start, in_src, in_w, slope, row_of[0],
-                                act_t)
-            for i in range(n):
-                for k in range(3):
-                    outs[i, k] = act_t[n_pool + 1 + k, i]
-        else:
-            for i in range(n):
-                for k in range(n_pool):
-                    act[i, k] = xt[k, i]
-                act[i, n_pool] = 1.0
-                graph_forward_row(order, n_compute, in_start, in_src, in_w, slope, row_of[i],
-                                  act, i)
-                for k in range(3):
-                    outs[i, k] = act[i, n_pool + 1 + k]
-        # (3) grip, (4) move
-        for i in range(n):
-            action = 0
-            if outs[i, 1] > outs[i, 0]:
-                action = 1
-            if outs[i, 2] > outs[i, action]:
-                action = 2
-            for k in range(3):
-                prev_out[i, k] = outs[i, k]
-            if action == 2:
-                moved[i] = False
-                own[i, 0] = 0.0
-                own[i, 1] = 0.0
-                grip(rules, i, rpos, bpos, btype, holding, connected, grips, switches,
-                     last_grip)
-            else:
-                moved[i] = True
-                own[i, 0], own[i, 1] = proposed_move(rules, outs[i, 0], outs[i, 1], key, t - 1, i)
-        move(rules, n, rpos, bpos, holding, own, step, total, count, lo_b, hi_b, blocked_b,
-             blocked_r)
-        # (5) connect
-        done = connect(rules, t, n, bpos, btype, reward_of, holding, moved, connected,
-                       credited, structure, join, fitness, reward, shaping, connect_time,
-                       connect_required, connect_holders, coop, robot_coop)
-        # (6) logs
-        for i in range(n):
-            b = holding[i]
+    for t in range(1, task.iterations + 1):
+        sense(task, n, rpos, bpos, btype, holding, connected,
+              demand[structure[0], structure[1]], prev_out, xt, buf, near)
+        thought = think(nets, rows, n, mind)
+        tally[EVALUATIONS] += thought
+        decide(task, n, out, t, key, prev_out, moved, own, gripping)
+        gripped = grip(task, n, gripping, rpos, bpos, btype, holding, connected, last_grip,
+                       grips, switches)
+        moving = move(task, n, rpos, bpos, holding, own, step, total, count, bounds,
+                      blocked_b, blocked_r)
+        done = False
+        event = False
+        if _any_held(holding, n):
+            b, event = joining_block(task, t, n, bpos, btype, join, holding, moved, connected,
+                                     credited, structure, robot_log)
             if b >= 0:
-                hold_steps[i, btype[b]] += 1
-                count[b] += 1.0
-        for i in range(n):
-            b = holding[i]
-            if b >= 0:
-                if count[b] >= 2.0:
-                    co_hold += 1
-                count[b] = 0.0
-        steps = t
+                event = True
+                done = connect(task, t, n, b, btype, join, holding, connected, structure,
+                               robot_log, join_log, tally)
+        record(n, btype, holding, hold_steps, count, tally)
         if done:
-            break
-    n_conn = 0
-    got = 0.0
-    for b in range(nb):
-        if connected[b]:
-            n_conn += 1
-            got += reward_of[b]
-    return steps, n_conn, got, co_hold, coop[0]
+            return t
+        if task.motor_noise == 0 and thought == 0 and not (gripped or moving or event):
+            record_idle(n, btype, holding, hold_steps, count, tally, task.iterations - t)
+            return task.iterations
+    return task.iterations
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
-def _simulate(rules, kind, team, robots, blocks, keys, btype, reward_of, demand, join,
-              w_in, w_ctx, b_hid, w_out, b_out, slope,
-              order, n_compute, in_start, in_src, in_w, n_slots, n_pool,
-              fitness, reward, shaping, team_fitness, grips, switches, hold_steps,
-              connections, connect_time, connect_required, connect_holders, co_hold_steps,
-              cooperative_reward, robot_coop, steps):
+def _simulate(task, env, nets, trials, out, shapes):
+    """Every lifetime of every trial, trials in parallel, into the Outcome arrays ``out``.
+
+    ``nets`` is a :data:`DenseBatch` or a :data:`Graph`, each compiled into its own path;
+    ``shapes`` holds the shape of the network's working memory and the number of inputs.
+    """
+    team, robots, blocks, keys = trials
+    (fitness, reward, shaping, team_fitness, grips, switches, hold_steps, connections,
+     connect_time, connect_required, connect_holders, co_hold_steps, cooperative_reward,
+     robot_coop, evaluations, steps) = out
+    work_rows, work_cols, n_inputs = shapes
+    btype = env[0]
     n_trials, lifetimes = keys.shape
+    r_slots = team.shape[1]
+    length = connect_time.shape[2]
+    lanes = lanes_for(r_slots)
     for trial in prange(n_trials):
         n = 0
-        while n < team.shape[1] and team[trial, n] >= 0:
+        while n < r_slots and team[trial, n] >= 0:
             n += 1
+        rows = team[trial]
         for life in range(lifetimes):
-            rpos = robots[trial, life].copy()
-            bpos = blocks[trial, life].copy()
-            s, c, got, co_hold, coop = _lifetime(
-                rules, kind, team[trial], n, rpos, bpos, keys[trial, life], btype, reward_of,
-                demand, join, w_in, w_ctx, b_hid, w_out, b_out, slope,
-                order, n_compute, in_start, in_src, in_w, n_slots, n_pool,
-                fitness[trial, life], reward[trial, life], shaping[trial, life],
-                grips[trial, life], switches[trial, life], hold_steps[trial, life],
-                connect_time[trial, life], connect_required[trial, life],
-                connect_holders[trial, life], robot_coop[trial, life])
-            steps[trial, life] = s
-            connections[trial, life] = c
-            team_fitness[trial, life] = got / rules.r_max
-            co_hold_steps[trial, life] = co_hold
-            cooperative_reward[trial, life] = coop / rules.r_max
+            mind = Mind(np.zeros((n_inputs, lanes)), np.zeros((n_inputs, lanes)),
+                        np.zeros(lanes, np.bool_), np.zeros(lanes, np.bool_),
+                        np.zeros((3, lanes)), np.zeros((work_rows, work_cols)))
+            logs = (grips[trial, life], switches[trial, life], hold_steps[trial, life],
+                    np.zeros((r_slots, 4)), np.zeros((length, 4), np.int64), np.zeros(3))
+            start = (robots[trial, life], blocks[trial, life], keys[trial, life])
+            steps[trial, life] = lifetime(task, env, nets, rows, n, start, mind, logs)
+            robot_log, join_log, tally = logs[3], logs[4], logs[5]
+            joined = np.zeros(btype.shape[0], np.bool_)
+            for m in range(length):
+                t = join_log[m, JOIN_TIME]
+                if t > 0:
+                    connections[trial, life] += 1
+                    joined[join_log[m, JOIN_BLOCK]] = True
+                    connect_time[trial, life, m] = t
+                connect_required[trial, life, m] = join_log[m, JOIN_REQUIRED]
+                connect_holders[trial, life, m] = join_log[m, JOIN_HOLDERS]
+            got = 0.0
+            for b in range(btype.shape[0]):  # in block order, as the reference adds them
+                if joined[b]:
+                    got += _reward(task, btype[b])
+            team_fitness[trial, life] = got / task.r_max
+            co_hold_steps[trial, life] = np.int64(tally[CO_HOLD])
+            cooperative_reward[trial, life] = tally[COOP_REWARD] / task.r_max
+            evaluations[trial, life] = np.int64(tally[EVALUATIONS])
             for i in range(n):
-                fitness[trial, life, i] = fitness[trial, life, i] / rules.r_max
-                reward[trial, life, i] = reward[trial, life, i] / rules.r_max
-                shaping[trial, life, i] = shaping[trial, life, i] / rules.r_max
+                fitness[trial, life, i] = robot_log[i, FITNESS] / task.r_max
+                reward[trial, life, i] = robot_log[i, REWARD] / task.r_max
+                shaping[trial, life, i] = robot_log[i, SHAPING] / task.r_max
+                robot_coop[trial, life, i] = np.int64(robot_log[i, COOP_JOINS])
 
 
 def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
              trials: Trials) -> Outcome:
     """Run every lifetime of every trial (compiled, trials in parallel threads)."""
-    check_inputs(params, nets, trials, env)
-    if isinstance(nets, DenseNets) and nets.has_context:
-        raise ValueError("the task runs dense networks without a context layer")
-    tables = rule_tables(env, params.build_mode)
+    check_batch(params, env, nets, trials)
     out = empty_outcome(trials.n_trials, trials.lifetimes, trials.slots, len(env.schema),
                         trials.n_robots)
-    reward_of = np.asarray(params.rewards)[env.block_types()]
+    tables = rule_tables(env, params.build_mode)
+    arrays = (out.fitness, out.reward, out.shaping, out.team_fitness, out.grips, out.switches,
+              out.hold_steps, out.connections, out.connect_time, out.connect_required,
+              out.connect_holders, out.co_hold_steps, out.cooperative_reward,
+              out.robot_cooperative_joins, out.evaluations, out.steps)
     if isinstance(nets, DenseNets):
-        kind = 0
-        dense = (nets.w_in, nets.w_ctx, nets.b_hid, nets.w_out, nets.b_out, float(nets.slope))
-        graph = (np.zeros((1, 1), np.int32), np.zeros(1, np.int32), np.zeros((1, 2), np.int32),
-                 np.zeros((1, 1), np.int32), np.zeros((1, 1)), 1, 0)
+        if nets.has_context:
+            raise ValueError("the task runs dense networks without a context layer")
+        batch = DenseBatch(nets.w_in, nets.b_hid, nets.w_out, nets.b_out, float(nets.slope))
+        work = (1, nets.n_hidden)  # one robot's hidden units at a time
     else:
-        kind = 1
-        dense = (np.zeros((1, 1, 1)), np.zeros((1, 0, 1)), np.zeros((1, 1)),
-                 np.zeros((1, 1, 3)), np.zeros((1, 3)), float(nets.slope))
-        graph = (nets.order, nets.n_compute, nets.in_start, nets.in_src, nets.in_w,
-                 int(nets.n_slots), int(nets.n_inputs))
-    _simulate(make_rules(params, env), kind, trials.team, trials.robots, trials.blocks,
-              trials.keys, env.block_types(), reward_of, tables.demand, tables.join,
-              *dense, *graph, out.fitness, out.reward, out.shaping, out.team_fitness,
-              out.grips, out.switches, out.hold_steps, out.connections, out.connect_time,
-              out.connect_required, out.connect_holders, out.co_hold_steps,
-              out.cooperative_reward, out.robot_cooperative_joins, out.steps)
+        batch = Graph(nets.order, nets.n_compute, nets.in_start, nets.in_src, nets.in_w,
+                      float(nets.slope), int(nets.n_inputs))
+        work = (nets.n_slots + 1, lanes_for(trials.slots))
+    _simulate(make_task(params, env), (env.block_types(), tables.demand, tables.join), batch,
+              (trials.team, trials.robots, trials.blocks, trials.keys), arrays,
+              (*work, params.n_inputs))
     return out
 
 
@@ -625,5 +823,3 @@ def warm_up() -> float:
     dense = params.network_layout().assemble(np.zeros((1, 10, 25)))
     simulate(params, env, dense, Trials.build(np.zeros((1, 1), np.int64), scen))
     return time.perf_counter() - start
-
-

@@ -19,6 +19,9 @@ _M2 = np.uint64(0x94D049BB133111EB)
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _S30, _S27, _S31, _S52 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(52)
 
+#: Noise counters give each robot index this many slots, whatever the team size.
+NOISE_ROBOT_STRIDE = 1024
+
 _q = ndtri((np.arange(4096) + 0.5) / 4096)
 #: 4096 equiprobable standard-normal values with unit variance.
 GAUSS_TABLE = _q / np.sqrt(np.mean(_q * _q))

@@ -34,6 +34,7 @@ class Outcome:
     co_hold_steps: np.ndarray     # [T, L] block-steps with >= 2 holders
     cooperative_reward: np.ndarray  # [T, L] rewards of the cooperative joins / R_max
     robot_cooperative_joins: np.ndarray  # [T, L, R] cooperative joins each robot took part in
+    evaluations: np.ndarray   # [T, L] robot-steps whose network inputs or state changed
     steps: np.ndarray         # [T, L] iterations run (a lifetime ends when the schema is done)
     n_robots: np.ndarray      # [T] team size of each trial
 
@@ -48,6 +49,12 @@ class Outcome:
     def selection_fitness(self) -> np.ndarray:
         """``[T, R]`` what selection sees per robot: decayed fitness plus shaping, lifetime mean."""
         return (self.fitness + self.shaping).mean(axis=1)
+
+    def skipped_share(self) -> float:
+        """Share of the robot-steps whose network evaluation the engine could skip (their
+        inputs and network state repeated the previous step's)."""
+        steps = self.robot_steps()
+        return 1.0 - float(self.evaluations.sum()) / steps if steps else 0.0
 
     def cooperative_joins(self) -> np.ndarray:
         """``[T, L]`` joins that required 2 or 3 robots."""
@@ -76,6 +83,6 @@ def empty_outcome(trials: int, lifetimes: int, robots: int, length: int,
         connect_required=np.zeros(tl + (length,), np.int64),
         connect_holders=np.zeros(tl + (length,), np.int64),
         co_hold_steps=np.zeros(tl, np.int64), cooperative_reward=np.zeros(tl),
-        robot_cooperative_joins=np.zeros(tlr, np.int64),
+        robot_cooperative_joins=np.zeros(tlr, np.int64), evaluations=np.zeros(tl, np.int64),
         steps=np.zeros(tl, np.int64), n_robots=np.asarray(n_robots, np.int64).copy(),
     )

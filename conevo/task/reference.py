@@ -20,16 +20,12 @@ import numpy as np
 from conevo.networks import DenseNets, GraphNets, graph_forward_row
 from conevo.networks.dense import dense_forward_numpy
 from conevo.task.environments import Environment
-from conevo.task.noise import gaussian_numpy, noise_counter
+from conevo.task.inputs import DEMAND, EXTRA, GRIP, PREV_OUT, ROBOT, E, N, S, W, check_batch
+from conevo.task.noise import NOISE_ROBOT_STRIDE, gaussian_numpy, noise_counter
 from conevo.task.outcome import Outcome, empty_outcome
 from conevo.task.params import TaskParams
 from conevo.task.rules import rule_tables
 from conevo.task.trials import Trials
-
-N, S, E, W = 0, 1, 2, 3  # sensor quadrants (decisions A4)
-MOVE_X, MOVE_Y, GRIP = 0, 1, 2  # motor outputs / actions (decisions D2)
-#: Noise counters give each robot index this many slots, whatever the team size.
-NOISE_ROBOT_STRIDE = 1024
 
 
 def quadrant(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
@@ -124,7 +120,7 @@ class World:
                 mask = seen & (self.btype == t)[None, None, :] & (quad == q)
                 x[:, :, 4 * t + q] = sensor_value(np.where(mask, d2, np.inf).min(axis=2), d_min2)
 
-        x[:, :, 12:15] = self.rules.demand[self.lo, self.hi][:, None, :]
+        x[:, :, DEMAND:DEMAND + 3] = self.rules.demand[self.lo, self.hi][:, None, :]
 
         rel = self.delta(self.rpos[:, :, None, :], self.rpos[:, None, :, :])   # [B, R, R, 2]
         d2 = rel[..., 0] * rel[..., 0] + rel[..., 1] * rel[..., 1]
@@ -137,10 +133,10 @@ class World:
             wall = np.stack([1.0 - py, py, 1.0 - px, px], axis=2)               # N, S, E, W
             wall2 = wall * wall
             nearest = np.minimum(nearest, np.where(wall2 <= range2, wall2, np.inf))
-        x[:, :, 15:19] = sensor_value(nearest, d_min2)
+        x[:, :, ROBOT:ROBOT + 4] = sensor_value(nearest, d_min2)
 
-        x[:, :, 19:22] = self.prev_out
-        col = 22
+        x[:, :, PREV_OUT:PREV_OUT + 3] = self.prev_out
+        col = EXTRA
         if p.holding_input:
             x[:, :, col] = (self.holding >= 0).astype(np.float64)
             col += 1
@@ -364,7 +360,13 @@ class World:
 
 @dataclass
 class NetworkPolicy:
-    """The robots' controllers for one lifetime: one network (and its state) per robot."""
+    """The robots' controllers for one lifetime: one network (and its state) per robot.
+
+    It also counts, per arena, the network evaluations that mattered: robot-steps whose
+    inputs differ from the robot's previous ones, or whose network changed its state in the
+    previous step (a recurrent graph not at a fixed point). The compiled engine evaluates
+    only those; the count must agree (``Outcome.evaluations``).
+    """
 
     nets: DenseNets | GraphNets
     team: np.ndarray  # [B, R] network rows, -1 for empty slots
@@ -372,6 +374,9 @@ class NetworkPolicy:
     def __post_init__(self) -> None:
         self.slots = np.nonzero(self.team >= 0)
         rows = self.team[self.slots]
+        self.last_x: np.ndarray | None = None
+        self.stable = np.zeros(rows.size, bool)
+        self.evaluations = np.zeros(self.team.shape[0], np.int64)
         if isinstance(self.nets, DenseNets):
             if self.nets.has_context:
                 raise ValueError("the task runs dense networks without a context layer")
@@ -381,14 +386,24 @@ class NetworkPolicy:
             self.rows = rows
             self.act = np.zeros((rows.size, self.nets.n_slots))
 
-    def __call__(self, x: np.ndarray) -> np.ndarray:
+    def __call__(self, x: np.ndarray, active: np.ndarray | None = None) -> np.ndarray:
+        """Outputs ``[B, R, 3]`` for inputs ``x [B, R, I]``; ``active [B]`` picks the arenas
+        whose evaluations are counted (default: all)."""
         out = np.zeros(self.team.shape + (3,))
         inputs = x[self.slots]
+        fresh = ~self.stable
+        if self.last_x is not None:
+            fresh |= (inputs != self.last_x).any(axis=1)
+        self.last_x = inputs.copy()
+        counted = fresh if active is None else fresh & active[self.slots[0]]
+        np.add.at(self.evaluations, self.slots[0], counted.astype(np.int64))
         if isinstance(self.nets, DenseNets):
             out[self.slots] = dense_forward_numpy(self.gathered, inputs, self.hidden)
+            self.stable[:] = True
             return out
         g = self.nets
         p = g.n_inputs
+        before = self.act[:, p + 1:].copy()
         values = np.empty((self.rows.size, 3))
         for k, row in enumerate(self.rows):
             self.act[k, :p] = inputs[k]
@@ -396,19 +411,9 @@ class NetworkPolicy:
             graph_forward_row(g.order, g.n_compute, g.in_start, g.in_src, g.in_w, g.slope, row,
                               self.act, k)
             values[k] = self.act[k, g.output_slots]
+        self.stable = (self.act[:, p + 1:] == before).all(axis=1)
         out[self.slots] = values
         return out
-
-
-def check_inputs(params: TaskParams, nets: DenseNets | GraphNets, trials: Trials,
-                 env: Environment) -> None:
-    """Raise ``ValueError`` when the networks or trials do not fit the task."""
-    trials.check(env, nets.size)
-    n_in = nets.n_inputs
-    n_out = nets.n_outputs
-    if n_in != params.n_inputs or n_out != 3:
-        raise ValueError(f"controllers need {params.n_inputs} inputs and 3 outputs for these "
-                         f"task options, got {n_in} and {n_out}")
 
 
 def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
@@ -418,7 +423,7 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
     A ``recorder`` (see :mod:`conevo.task.animation`) receives the first trial's first
     lifetime, step by step.
     """
-    check_inputs(params, nets, trials, env)
+    check_batch(params, env, nets, trials)
     out = empty_outcome(trials.n_trials, trials.lifetimes, trials.slots, len(env.schema),
                         trials.n_robots)
     for life in range(trials.lifetimes):
@@ -430,8 +435,9 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
         for _ in range(params.iterations):
             if world.done.all():
                 break
-            world.step(policy(world.observe()))
+            world.step(policy(world.observe(), ~world.done))
             if recorder is not None and life == 0:
                 recorder.record(world)
         world.write(out, life)
+        out.evaluations[:, life] = policy.evaluations
     return out

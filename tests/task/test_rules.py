@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from conevo.task.engine import _quadrant
-from conevo.task.reference import E, N, S, W, quadrant
+from conevo.task.inputs import E, N, S, W
+from conevo.task.reference import quadrant
 from tests.task.scenes import GRIP, STAY, act, move, world
 
 D_MIN2 = 0.01 ** 2
