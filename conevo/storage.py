@@ -1,13 +1,17 @@
-"""Safe files for every layer: atomic writes, checksummed NumPy archives, JSON; no pickles.
+"""Safe files for every layer: atomic writes, checksummed NumPy archives, JSON, CSV; no pickles.
 
 Every write goes to a temporary file in the same folder, is flushed and fsynced, then renamed
 over the target (and the folder fsynced), so a crash leaves the old file or the new one, never
-half of one. ``.npz`` archives carry a SHA-256 of their arrays; a file that fails to parse or
-to match its checksum raises ``ValueError`` naming it, and is never silently used.
+half of one; a temporary that a killed process left behind is recognised by
+:func:`is_temporary`. ``.npz`` archives carry a SHA-256 of their arrays. A file that is not
+UTF-8 text, fails to parse, has the wrong shape or fails its checksum raises ``ValueError``
+naming it, and is never silently used; an operating-system error while writing (a full disk, a
+read-only folder) is an ``OSError`` naming the file that could not be written.
 """
 
 from __future__ import annotations
 
+import csv
 import hashlib
 import io
 import json
@@ -19,17 +23,33 @@ from typing import Any
 import numpy as np
 
 _CHECKSUM = "__sha256__"
+_TMP_PREFIX, _TMP_SUFFIX = ".", ".tmp"
 # mkstemp creates files readable by their owner only; written files get the usual mode instead
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 _MODE = 0o666 & ~_UMASK
 
 
+def is_temporary(path: str | Path) -> bool:
+    """Whether ``path`` is the temporary of an atomic write (left behind only by a kill)."""
+    name = Path(path).name
+    return name.startswith(_TMP_PREFIX) and name.endswith(_TMP_SUFFIX)
+
+
+def _named(exc: OSError, path: Path) -> OSError:
+    """The same error (same errno, same subclass) naming the file being written."""
+    return OSError(exc.errno, exc.strerror, str(path))
+
+
 def atomic_write(path: str | Path, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically (write, fsync, rename, fsync the folder)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f"{_TMP_PREFIX}{path.name}.",
+                                   suffix=_TMP_SUFFIX)
+    except OSError as exc:
+        raise _named(exc, path) from None
     try:
         os.fchmod(fd, _MODE)
         with os.fdopen(fd, "wb") as f:
@@ -37,16 +57,59 @@ def atomic_write(path: str | Path, data: bytes) -> Path:
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(exc, OSError):
+            raise _named(exc, path) from None
         raise
-    dir_fd = os.open(path.parent, os.O_RDONLY)
     try:
-        os.fsync(dir_fd)
-    finally:
-        os.close(dir_fd)
+        dir_fd = os.open(path.parent, os.O_RDONLY)
+        try:
+            os.fsync(dir_fd)
+        finally:
+            os.close(dir_fd)
+    except OSError as exc:
+        raise _named(exc, path) from None
     return path
+
+
+def output_path(path: str | Path, option: str = "--out") -> Path:
+    """``path`` as a folder to write into; a ``ValueError`` naming it when it is empty (which
+    would mean the current folder) or names a file."""
+    if not str(path).strip():
+        raise ValueError(f"{option} is empty: name a folder")
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"{option} {folder} is a file, not a folder")
+    return folder
+
+
+def output_folder(path: str | Path, option: str = "--out") -> Path:
+    """:func:`output_path`, created if needed; a ``ValueError`` naming it when it lies below
+    a file or cannot be created (a read-only file system, no permission)."""
+    folder = output_path(path, option)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise ValueError(f"{option} {folder}: a part of the path is a file") from None
+    except OSError as exc:
+        raise ValueError(f"{option} {folder}: cannot create it ({exc.strerror})") from None
+    return folder
+
+
+def read_text(path: str | Path) -> str:
+    """The text of a UTF-8 file; a missing one raises ``FileNotFoundError`` naming it, any
+    other content (a binary file) a ``ValueError`` naming it."""
+    path = Path(path)
+    try:
+        return path.read_bytes().decode()
+    except FileNotFoundError:
+        raise FileNotFoundError(f"no such file: {path}") from None
+    except IsADirectoryError:
+        raise ValueError(f"{path}: a folder, not a file") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text (byte {exc.start})") from None
 
 
 def save_json(path: str | Path, obj: Any) -> Path:
@@ -58,11 +121,48 @@ def load_json(path: str | Path) -> Any:
     """Read a JSON file; a missing or damaged one raises an error naming it."""
     path = Path(path)
     try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        raise FileNotFoundError(f"no such file: {path}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        text = read_text(path)
+    except ValueError as exc:
+        raise ValueError(f"damaged file {exc}") from None
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
         raise ValueError(f"damaged file {path}: not valid JSON ({exc.msg})") from None
+
+
+def load_object(path: str | Path, keys: tuple[str, ...] = ()) -> dict[str, Any]:
+    """A JSON file that must hold an object with ``keys``; anything else is named damaged."""
+    obj = load_json(path)
+    if not isinstance(obj, dict):
+        raise ValueError(f"damaged file {path}: not a JSON object")
+    lacking = [k for k in keys if k not in obj]
+    if lacking:
+        raise ValueError(f"damaged file {path}: no {lacking[0]!r}")
+    return obj
+
+
+def read_csv(path: str | Path, columns: tuple[str, ...]) -> list[dict[str, str]]:
+    """The rows of a CSV file with a header that holds ``columns`` (it may hold more); a
+    missing column, a row of the wrong length or a binary file is named damaged."""
+    path = Path(path)
+    try:
+        text = read_text(path)
+    except ValueError as exc:
+        raise ValueError(f"damaged file {exc}") from None
+    reader = csv.DictReader(io.StringIO(text, newline=""))
+    missing = [c for c in columns if c not in (reader.fieldnames or ())]
+    if missing:
+        raise ValueError(f"damaged file {path}: no column {missing[0]!r}")
+    rows = []
+    try:
+        for row in reader:
+            if None in row or None in row.values():
+                raise ValueError(f"damaged file {path}, line {reader.line_num}: "
+                                 f"{len(reader.fieldnames)} values expected")
+            rows.append(row)
+    except csv.Error as exc:
+        raise ValueError(f"damaged file {path}, line {reader.line_num}: {exc}") from None
+    return rows
 
 
 def _digest(arrays: dict[str, np.ndarray]) -> str:

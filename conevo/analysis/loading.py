@@ -11,7 +11,6 @@ may be moved.
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from conevo.storage import load_json
+from conevo.storage import load_object, read_csv
 
 METHODS = ("cone2", "neat")
 METHOD_NAMES = {"cone2": "CONE-2", "neat": "NEAT"}
@@ -119,23 +118,18 @@ def read_results(path: Path) -> dict[tuple[int, str, int], float]:
     if not path.exists():
         raise ValueError(f"{path} is missing: the study has not started, or this is not a "
                          "study folder")
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in RESULT_FIELDS if c not in (reader.fieldnames or ())]
-        if missing:
-            raise ValueError(f"damaged file {path}: no column {missing[0]!r}")
-        rows: dict[tuple[int, str, int], float] = {}
-        for line, row in enumerate(reader, start=2):
-            try:
-                key = (int(row["env"]), row["method"], int(row["run"]))
-                fitness = float(row["team_fitness"])
-            except (TypeError, ValueError):
-                raise ValueError(f"damaged file {path}, line {line}: {row}") from None
-            if key[1] not in METHODS:
-                raise ValueError(f"damaged file {path}, line {line}: method {key[1]!r}")
-            if key in rows:
-                raise ValueError(f"damaged file {path}, line {line}: run {key} listed twice")
-            rows[key] = fitness
+    rows: dict[tuple[int, str, int], float] = {}
+    for line, row in enumerate(read_csv(path, RESULT_FIELDS), start=2):
+        try:
+            key = (int(row["env"]), row["method"], int(row["run"]))
+            fitness = float(row["team_fitness"])
+        except (TypeError, ValueError):
+            raise ValueError(f"damaged file {path}, line {line}: {row}") from None
+        if key[1] not in METHODS:
+            raise ValueError(f"damaged file {path}, line {line}: method {key[1]!r}")
+        if key in rows:
+            raise ValueError(f"damaged file {path}, line {line}: run {key} listed twice")
+        rows[key] = fitness
     return rows
 
 
@@ -160,15 +154,11 @@ def read_metrics(path: Path) -> dict[str, np.ndarray]:
     """The columns of a run's ``metrics.csv`` the analysis plots, as float arrays."""
     if not path.exists():
         raise ValueError(f"{path} is missing")
-    with open(path, newline="") as f:
-        reader = csv.DictReader(f)
-        missing = [c for c in METRIC_FIELDS if c not in (reader.fieldnames or ())]
-        if missing:
-            raise ValueError(f"damaged file {path}: no column {missing[0]!r}")
-        try:
-            rows = [[float(row[c]) for c in METRIC_FIELDS] for row in reader]
-        except (TypeError, ValueError):
-            raise ValueError(f"damaged file {path}: a value is not a number") from None
+    lines = read_csv(path, METRIC_FIELDS)
+    try:
+        rows = [[float(row[c]) for c in METRIC_FIELDS] for row in lines]
+    except ValueError:
+        raise ValueError(f"damaged file {path}: a value is not a number") from None
     table = np.array(rows, dtype=float).reshape(len(rows), len(METRIC_FIELDS))
     return {c: table[:, i] for i, c in enumerate(METRIC_FIELDS)}
 
@@ -182,17 +172,6 @@ def _optional_controls(folder: Path, kind: str, envs: list[int]) -> dict[int, di
             found[env] = load_object(path, ("team_fitness",))
             _fitness(found[env], path, missing_ok=kind == "ceiling")
     return found
-
-
-def load_object(path: Path, keys: tuple[str, ...] = ()) -> dict[str, Any]:
-    """A JSON file that must hold an object with ``keys``; anything else is named damaged."""
-    obj = load_json(path)
-    if not isinstance(obj, dict):
-        raise ValueError(f"damaged file {path}: not a JSON object")
-    lacking = [k for k in keys if k not in obj]
-    if lacking:
-        raise ValueError(f"damaged file {path}: no {lacking[0]!r}")
-    return obj
 
 
 def _fitness(obj: dict[str, Any], path: Path, missing_ok: bool = False) -> None:

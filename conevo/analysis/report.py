@@ -37,7 +37,7 @@ from conevo.analysis.tables import (
     table4_csv,
     table4_markdown,
 )
-from conevo.storage import atomic_write
+from conevo.storage import atomic_write, output_path
 
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
 SUPPORTS, CONTRADICTS, UNDECIDED = "supports", "contradicts", "undecided"
@@ -169,10 +169,31 @@ class Claim:
         return INCONCLUSIVE
 
 
-def floor_of(study: StudyResults, env: int) -> float:
-    """The random-team floor of an environment (0 where the control is missing)."""
+#: Why a check that compares with the random floor is undecided when the floor is missing.
+NO_FLOOR = "no random floor (its controls/ file is missing)"
+
+
+def floor_of(study: StudyResults, env: int) -> float | None:
+    """The random-team floor of an environment (None where the control is missing: a check
+    that needs it is then undecided, never judged against a floor of 0)."""
     value = study.floors.get(env, {}).get("team_fitness")
-    return float(value) if value is not None else 0.0
+    return None if value is None else float(value)
+
+
+def missing_controls(study: StudyResults) -> list[str]:
+    """What the report cannot judge or show because a control file is missing."""
+    notes = []
+    for kind, found, effect in (
+            ("floor", study.floors, "the checks that compare with the random floor are "
+             "undecided there"),
+            ("ceiling", study.ceilings, "Figure 4 shows no scripted ceiling there")):
+        lacking = [env for env in study.envs if env not in found]
+        if lacking:
+            notes.append(f"controls/{kind}_envNN.json is missing for environment"
+                         f"{'s' if len(lacking) > 1 else ''} {env_list(lacking)}: {effect} "
+                         "(conevo study --resume with the study's options evaluates the "
+                         "controls)")
+    return notes
 
 
 def compare_check(study: StudyResults, comps: dict[tuple[int, str], Comparison], env: int,
@@ -189,6 +210,8 @@ def compare_check(study: StudyResults, comps: dict[tuple[int, str], Comparison],
     if comp.n_a == 0 or comp.n_b == 0:
         missing = a if comp.n_a == 0 else b
         return Check(env, UNDECIDED, f"no {missing} values", cells)
+    if floor is None:
+        return Check(env, UNDECIDED, NO_FLOOR, cells)
     if max(comp.mean_a, comp.mean_b) <= floor + FLOOR_MARGIN:
         return Check(env, UNDECIDED, "both at the random floor", cells)
     if math.isnan(comp.p_value):
@@ -235,11 +258,14 @@ def size_part(study: StudyResults, statement: str, envs: Sequence[int],
         median = pystats.median(pops)
         cells = (str(len(runs)), f"{median:g}", f"{min(pops)}-{max(pops)}",
                  f"{pystats.median(fittest):g}", fmt(fitness), target)
+        floor = floor_of(study, env)
         if not testable:
             checks.append(Check(env, UNDECIDED,
                                 f"the profile caps teams at {team_size_cap(study)} robots",
                                 cells))
-        elif fitness <= floor_of(study, env) + FLOOR_MARGIN:
+        elif floor is None:
+            checks.append(Check(env, UNDECIDED, NO_FLOOR, cells))
+        elif fitness <= floor + FLOOR_MARGIN:
             checks.append(Check(env, UNDECIDED, "CONE-2 at the random floor (a team that "
                                 "never improves grows at every stagnation)", cells))
         else:
@@ -267,9 +293,12 @@ def composition_part(study: StudyResults, teams: Sequence[TeamComposition], meth
         cells = (str(team.run), fmt(team.team_fitness), str(team.team_size),
                  f"{c['A']}/{c['B']}/{c['C']}/{c['none']} ({team.inactive})",
                  "yes" if team.heterogeneous else "no")
+        floor = floor_of(study, env)
         if not team.gripped:
             checks.append(Check(env, UNDECIDED, "no robot gripped a block", cells))
-        elif team.team_fitness <= floor_of(study, env) + FLOOR_MARGIN:
+        elif floor is None:
+            checks.append(Check(env, UNDECIDED, NO_FLOOR, cells))
+        elif team.team_fitness <= floor + FLOOR_MARGIN:
             checks.append(Check(env, UNDECIDED, "the team is at the random floor (its grips "
                                 "are not a learnt behaviour)", cells))
         else:
@@ -324,13 +353,12 @@ class Report:
 
     files: list[Path]
     claims: list[Claim]
+    notes: list[str]  # what could not be judged or shown (missing controls)
 
 
 def write_report(study_dir: str | Path, out_dir: str | Path) -> Report:
     """Analyse a study folder and write the report files (:data:`OUTPUTS`) into ``out_dir``."""
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out} is a file, not a folder")
+    out = output_path(out_dir)
     study = load_study(study_dir)
     if not study.runs:
         raise ValueError(f"{study_dir} holds no finished run yet")
@@ -346,7 +374,8 @@ def write_report(study_dir: str | Path, out_dir: str | Path) -> Report:
         "curves.png": curves_png(study),
         "team_size.png": team_size_png(study),
     }
-    return Report([atomic_write(out / name, files[name]) for name in OUTPUTS], claims)
+    return Report([atomic_write(out / name, files[name]) for name in OUTPUTS], claims,
+                  missing_controls(study))
 
 
 def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison],
@@ -364,6 +393,8 @@ def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison
           " / ".join(f"{p.statement}: {PART_WORDS[p.verdict]} ({p.summary()})"
                      for p in c.parts)]
          for c in claims]))
+    for note in missing_controls(study):
+        lines += [f"**Missing controls.** {note}.", ""]
     lines += what_was_run(study)
     lines += decision_rules()
     lines += ["## Evidence", ""]

@@ -2,7 +2,8 @@
 
 Each module listed in ``COMMAND_MODULES`` adds its subcommands with ``register(subparsers)``;
 a subcommand's handler takes the parsed arguments and returns an exit code. A user's mistake
-(bad option, impossible value, unreadable file) is one line on stderr and exit code 2.
+(bad option, impossible value, unreadable file) is one line on stderr and exit code 2, and so
+is an operating-system error (a full disk, a read-only folder), naming the file.
 """
 
 from __future__ import annotations
@@ -61,6 +62,10 @@ def main(argv: list[str] | None = None) -> int:
         # Python from failing again when it flushes stdout at exit
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
+    except OSError as exc:
+        message = f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc)
+        sys.stderr.write(f"conevo {args.command}: error: {message}\n")
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

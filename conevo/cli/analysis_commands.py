@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -89,7 +90,9 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def print_verdicts(report: Report) -> None:
-    """One line per claim, and where the report is."""
+    """One line per claim, and where the report is; on stderr, what it could not judge."""
     for claim in report.claims:
         print(f"{claim.key} {claim.verdict}: {claim.statement}")
     print(f"report: {report.files[0]}")
+    for note in report.notes:
+        print(f"conevo: warning: {note}", file=sys.stderr)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
 from conevo.cli.options import parse_assignments
 
@@ -118,7 +117,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
 
     profile = apply_overrides(load_profile(args.profile), parse_assignments(args.set))
     cfg = resolve(profile, args.method, args.env, args.seed)
-    run = Run(cfg, Path(args.out))
+    run = Run(cfg, args.out)
     with progress_bar(args.quiet, f"{args.method} env {args.env}") as bar:
         task = bar.add_task("generations", total=cfg.generations)
         final = run.execute(resume=args.resume,

@@ -67,11 +67,12 @@ def cmd_envs(args: argparse.Namespace) -> int:
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     from conevo.task import engine, reference
-    from conevo.task.animation import Recorder, render_gif
+    from conevo.task.animation import Recorder, check_gif_path, render_gif
     from conevo.task.environments import get_environment
     from conevo.task.params import TaskParams
-    from conevo.task.scenario import draw_scenarios
+    from conevo.task.scenario import check_placeable, draw_scenarios
     from conevo.task.scripted import run_scripted
+    from conevo.task.sizes import batch_bytes, check_fits, recording_bytes
     from conevo.task.trials import Trials
 
     env = get_environment(args.env)
@@ -79,6 +80,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     epochs = _positive("epochs", args.epochs)
     if args.seed < 0:
         raise ValueError(f"--seed must be >= 0, got {args.seed}")
+    if args.gif:
+        check_gif_path(args.gif)
     overrides = parse_assignments(args.set)
     rng = np.random.default_rng(args.seed)
     nets = team = None
@@ -91,6 +94,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         params = (TaskParams.from_model(args.model, **overrides) if args.model
                   else saved.params.replace(**overrides))
         nets, team = saved.nets, saved.rows_for(robots)
+    check_placeable(params, env, robots)
+    check_fits(batch_bytes(env, 1, epochs, robots)
+               + (recording_bytes(env, params.iterations, robots) if args.gif else 0),
+               f"--epochs {epochs:,} with --robots {robots:,}")
     scen = draw_scenarios(params, env, robots, epochs, rng)
     recorder = Recorder() if args.gif else None
     if args.controller == "scripted":
@@ -140,7 +147,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    from conevo.task.bench import measure
+    from conevo.task.bench import check_random_batch, measure
     from conevo.task.environments import get_environment
     from conevo.task.params import TaskParams
 
@@ -149,6 +156,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         _positive(name, getattr(args, name))
     params = TaskParams.from_model(args.model, iterations=args.iterations,
                                    **parse_assignments(args.set))
+    check_random_batch(params, args.env, args.trials, args.robots, 1)
     print(f"benchmarking {args.trials} trials x {args.robots} robots x {args.iterations} "
           "iterations ...", file=sys.stderr)
     result = measure(params, args.env, args.trials, args.robots, repeats=args.repeats)

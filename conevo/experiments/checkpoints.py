@@ -3,6 +3,11 @@
 A state is a nested dict of JSON values and NumPy arrays (what ``Strategy.state_dict`` gives,
 plus the run's own counters). Arrays are stored as archive members named by their path in the
 dict; everything else goes into one JSON member. Loading rebuilds the same dict.
+
+A run's checkpoint holds its ``generation`` and the fingerprint of the run's configuration
+(``run``, :meth:`RunConfig.fingerprint`); the checksum proves a file whole, these two prove it
+belongs here: a checkpoint copied from another run, or renamed to another generation, is named
+and skipped like a damaged one.
 """
 
 from __future__ import annotations
@@ -58,26 +63,39 @@ def load_state(path: str | Path) -> dict[str, Any]:
     """Read a state written by :func:`save_state` (``ValueError`` if it is damaged)."""
     members = load_npz(path)
     try:
-        skeleton = json.loads(str(members.pop(_JSON)))
-    except (KeyError, json.JSONDecodeError):
+        state = _join(json.loads(str(members.pop(_JSON))),
+                      {k[1:]: v for k, v in members.items()})
+    except (KeyError, TypeError, json.JSONDecodeError):
         raise ValueError(f"damaged file {path}: no state inside") from None
-    return _join(skeleton, {k[1:]: v for k, v in members.items()})
+    if not isinstance(state, dict):
+        raise ValueError(f"damaged file {path}: no state inside")
+    return state
 
 
 def checkpoint_path(folder: Path, generation: int) -> Path:
     return folder / f"gen_{generation:06d}.npz"
 
 
-def newest_good(folder: Path) -> tuple[int, dict[str, Any]] | None:
-    """The newest checkpoint that loads, as ``(generation, state)``; damaged ones are named on
-    stderr and skipped."""
+def newest_good(folder: Path, run: str) -> tuple[int, dict[str, Any]] | None:
+    """The newest checkpoint of run ``run`` (a configuration fingerprint) that loads, as
+    ``(generation, state)``; damaged ones, and those of another run or generation, are named
+    on stderr and skipped."""
     if not folder.is_dir():
         return None
     found = sorted(((int(m.group(1)), p) for p in folder.iterdir()
                     if (m := _NAME.search(p.name))), reverse=True)
     for generation, path in found:
         try:
-            return generation, load_state(path)
+            state = load_state(path)
         except ValueError as exc:
             sys.stderr.write(f"conevo: skipping {exc}\n")
+            continue
+        if state.get("run") != run:
+            sys.stderr.write(f"conevo: skipping {path}: it belongs to another run (another "
+                             "configuration or seed, or an older conevo)\n")
+        elif state.get("generation") != generation:
+            sys.stderr.write(f"conevo: skipping {path}: it holds generation "
+                             f"{state.get('generation')}, not {generation}\n")
+        else:
+            return generation, state
     return None

@@ -11,6 +11,9 @@ types and impossible values raise ``ValueError`` naming the key.
 from __future__ import annotations
 
 import copy
+import dataclasses
+import hashlib
+import json
 import sys
 from dataclasses import dataclass
 from importlib import resources
@@ -22,19 +25,22 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from conevo.storage import read_text
 from conevo.task.params import TaskParams
 
 SECTIONS = ("run", "task", "cone2", "neat")
 METHODS = ("cone2", "neat")
 
-#: The ``run`` keys, their type and smallest value.
-RUN_KEYS: dict[str, tuple[type, int]] = {
-    "generations": (int, 1),
-    "team_trials_per_generation": (int, 1),
-    "lifetimes": (int, 1),
-    "eval_lifetimes": (int, 1),
-    "max_robots": (int, 1),
-    "checkpoint_every": (int, 1),
+#: The ``run`` keys, their smallest and largest values: at least 100 times the paper's
+#: (500 generations, 600 team trials, 3 lifetimes, 20 evaluation lifetimes, 10 robots), and a
+#: run's memory is checked on top (:mod:`conevo.experiments.footprint`).
+RUN_KEYS: dict[str, tuple[int, int]] = {
+    "generations": (1, 100_000),
+    "team_trials_per_generation": (1, 100_000),
+    "lifetimes": (1, 1_000),
+    "eval_lifetimes": (1, 10_000),
+    "max_robots": (1, 1_000),
+    "checkpoint_every": (1, 100_000),
 }
 
 
@@ -55,7 +61,7 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
         if not path.suffix == ".toml" or not path.exists():
             raise ValueError(f"unknown profile {name_or_path!r}: choose one of "
                              f"{', '.join(profile_names())} or give a .toml file")
-        text, source = path.read_text(), str(path)
+        text, source = read_text(path), str(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -63,6 +69,10 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
     unknown = set(data) - set(SECTIONS) - {"description"}
     if unknown:
         raise ValueError(f"profile {source}: unknown section {sorted(unknown)[0]!r}")
+    for section in SECTIONS:
+        if not isinstance(data.get(section, {}), dict):
+            raise ValueError(f"profile {source}: {section} must be a table ([{section}]), "
+                             f"got {data[section]!r}")
     profile = {s: dict(data.get(s, {})) for s in SECTIONS}
     profile["name"] = source
     return profile
@@ -105,15 +115,24 @@ class RunConfig:
             "task": self.task.to_dict(), "algorithm": dict(self.algorithm),
         }
 
+    def fingerprint(self) -> str:
+        """SHA-256 of :meth:`to_dict`: what ties a checkpoint to the run that wrote it."""
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
+
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> RunConfig:
-        return cls(method=d["method"], env=d["env"], seed=d["seed"], profile=d["profile"],
-                   task=TaskParams.from_dict(d["task"]), algorithm=dict(d["algorithm"]),
-                   **d["run"])
+        """Inverse of :meth:`to_dict`; anything else raises ``ValueError``."""
+        try:
+            return cls(method=d["method"], env=d["env"], seed=d["seed"], profile=d["profile"],
+                       task=TaskParams.from_dict(d["task"]), algorithm=dict(d["algorithm"]),
+                       **{k: d["run"][k] for k in RUN_KEYS})
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"not a run configuration ({type(exc).__name__} {exc})") from None
 
 
 def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunConfig:
     """Validate a profile (with overrides applied) for one run."""
+    from conevo.experiments.footprint import check_run_fits
     from conevo.experiments.methods import make_method
     from conevo.task.environments import get_environment
 
@@ -130,14 +149,19 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     missing = set(RUN_KEYS) - set(run)
     if missing:
         raise ValueError(f"profile {profile['name']} lacks run option {sorted(missing)[0]!r}")
-    for key, (kind, low) in RUN_KEYS.items():
+    for key, (low, high) in RUN_KEYS.items():
         value = run[key]
-        if isinstance(value, bool) or not isinstance(value, kind) or value < low:
-            raise ValueError(f"run option {key} must be an integer >= {low}, got {value!r}")
+        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+            raise ValueError(f"run option {key} must be an integer in {low}..{high:,}, "
+                             f"got {value!r}")
     task = dict(profile["task"])
     model = task.pop("model", "literal")
     params = TaskParams.from_model(model, **task)
     cfg = RunConfig(method=method, env=env, seed=seed, profile=profile["name"],
                     task=params, algorithm=dict(profile[method]), **run)
-    make_method(cfg).make_strategy(seed=0)  # validates the algorithm section
+    for other in METHODS:  # the section of the method not run is checked too
+        if other != method:
+            make_method(dataclasses.replace(cfg, method=other,
+                                            algorithm=dict(profile[other]))).config()
+    check_run_fits(cfg, make_method(cfg).config())  # config() validates the section
     return cfg

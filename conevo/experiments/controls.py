@@ -15,6 +15,7 @@ Every value is a mean normalised team fitness (lambda = 0) over ``eval_lifetimes
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -24,7 +25,7 @@ import numpy as np
 from conevo.experiments.config import RunConfig, resolve
 from conevo.experiments.run import evaluate_team, outcome_summary, stream
 from conevo.experiments.teamfile import load_team
-from conevo.storage import load_json, save_json
+from conevo.storage import load_object, save_json
 from conevo.task import engine
 from conevo.task.bench import random_team_batch
 from conevo.task.environments import get_environment
@@ -38,9 +39,13 @@ FLOOR_TEAMS = 20
 
 def _once(path: Path, compute: Callable[[], dict[str, Any]]) -> dict[str, Any]:
     """The result stored at ``path``, or ``compute()`` stored there first (so a re-run of a
-    study, or of its report, evaluates each control once)."""
+    study, or of its report, evaluates each control once); a damaged one is named and
+    computed again (a control is seeded: the same values come back)."""
     if path.exists():
-        return load_json(path)
+        try:
+            return load_object(path, ("team_fitness",))
+        except ValueError as exc:
+            sys.stderr.write(f"conevo: {exc}; evaluating it again\n")
     result = compute()
     save_json(path, result)
     return result

@@ -3,15 +3,31 @@
 An executor's ``run(fn, items, shared)`` calls ``fn(item, shared)`` for every item and yields
 the results as they finish. Results never depend on the executor: every run's randomness
 comes from its own seed, and the engine's result does not depend on its thread count.
+
+A worker process never outlives the study that started it: killed with ``kill -9``, the study
+takes its workers with it (on Linux the kernel kills them at once; elsewhere, and as a second
+guard, each worker checks every :data:`WATCH_S` seconds that its parent is still there), so no
+orphan goes on writing runs beside a resumed study. Runs are crash-safe, so a worker stopped
+at any point loses only the generations since its run's last checkpoint.
 """
 
 from __future__ import annotations
 
+import ctypes
 import os
+import signal
+import sys
+import threading
+import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from typing import Any
+
+#: Seconds between a worker's checks that the process that started it is alive.
+WATCH_S = 0.5
+_PR_SET_PDEATHSIG = 1  # prctl(2)
 
 
 def cores() -> int:
@@ -38,6 +54,27 @@ def _limit_threads(threads: int) -> None:
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 
+def _end_with_parent(parent: int) -> None:
+    """Make this process die when ``parent`` does (see the module docstring)."""
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(WATCH_S)
+        os._exit(1)
+
+    if os.getppid() != parent:  # the parent died before the kernel was told
+        os._exit(1)
+    threading.Thread(target=watch, name="conevo-parent-watch", daemon=True).start()
+
+
+def _start_worker(threads: int, parent: int) -> None:
+    _end_with_parent(parent)
+    _limit_threads(threads)
+
+
 def _one_thread_task(fn: Callable, item: Any, shared: Any) -> Any:
     """``fn(item, shared)`` with the engine on one thread (Ray gives each task one CPU)."""
     _limit_threads(1)
@@ -58,11 +95,24 @@ class ProcessExecutor:
     def run(self, fn: Callable, items: list, shared: Any) -> Iterator[Any]:
         if not items:
             return
-        with ProcessPoolExecutor(self.workers, mp_context=get_context("spawn"),
-                                 initializer=_limit_threads, initargs=(self.threads,)) as pool:
+        # workers are started by the thread that submits (this one), which the kernel's
+        # parent-death signal watches
+        pool = ProcessPoolExecutor(self.workers, mp_context=get_context("spawn"),
+                                   initializer=_start_worker,
+                                   initargs=(self.threads, os.getpid()))
+        done = False
+        try:
             futures = [pool.submit(fn, item, shared) for item in items]
             for future in as_completed(futures):
                 yield future.result()
+            done = True
+        except BrokenProcessPool:
+            raise ValueError("a worker process died (killed, or out of memory); the finished "
+                             "runs are kept: run again with --resume") from None
+        finally:
+            # after a failure, report it at once: runs still in progress go on in their
+            # workers, which end when this process ends
+            pool.shutdown(wait=done, cancel_futures=True)
 
 
 class RayExecutor:

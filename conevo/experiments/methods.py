@@ -31,6 +31,10 @@ class Method:
     def __init__(self, cfg) -> None:
         self.cfg = cfg
 
+    def config(self) -> Any:
+        """The strategy's validated configuration (``ValueError`` naming a bad option)."""
+        raise NotImplementedError
+
     def make_strategy(self, seed: int | np.random.Generator) -> Strategy:
         raise NotImplementedError
 
@@ -67,6 +71,9 @@ class Cone2Method(Method):
 
         section = dict(self.cfg.algorithm)
         section.setdefault("max_populations", self.cfg.max_robots)
+        if not isinstance(section["max_populations"], int):
+            raise ValueError(f"cone2.max_populations must be an integer, got "
+                             f"{section['max_populations']!r}")
         if section["max_populations"] > self.cfg.max_robots:
             raise ValueError(f"cone2.max_populations ({section['max_populations']}) exceeds "
                              f"run.max_robots ({self.cfg.max_robots})")

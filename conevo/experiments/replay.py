@@ -28,9 +28,9 @@ from conevo.analysis.specialization import team_behaviour
 from conevo.experiments.config import RunConfig
 from conevo.experiments.run import outcome_summary, stream
 from conevo.experiments.teamfile import load_team
-from conevo.storage import load_json
+from conevo.storage import load_object
 from conevo.task import reference
-from conevo.task.animation import Recorder, render_gif
+from conevo.task.animation import Recorder, check_gif_path, render_gif
 from conevo.task.environments import get_environment
 from conevo.task.scenario import Scenarios, draw_scenarios
 from conevo.task.trials import Trials
@@ -48,16 +48,17 @@ def replay(run_dir: str | Path, gif: str | Path, seed: int | None = None,
         raise ValueError(f"--seed must be >= 0, got {seed}")
     if frames < 2:
         raise ValueError(f"--frames must be >= 2, got {frames}")
+    check_gif_path(gif)
     if not run_dir.is_dir():
         raise FileNotFoundError(f"no such run folder: {run_dir}")
     if not (run_dir / "final.json").exists():
         raise ValueError(f"{run_dir} holds no final.json: the run has not finished")
-    record = load_json(run_dir / "config.json")
+    record = load_object(run_dir / "config.json", ("config",))
     try:
         cfg = RunConfig.from_dict(record["config"])
-    except (KeyError, TypeError) as exc:
+    except ValueError as exc:
         raise ValueError(f"damaged file {run_dir / 'config.json'}: {exc}") from None
-    final = load_json(run_dir / "final.json")
+    final = load_object(run_dir / "final.json", ("team_fitness_per_lifetime", "grips"))
     team = load_team(run_dir / "fittest_team.npz")
     env = get_environment(cfg.env)
     if seed is None:

@@ -8,14 +8,20 @@ draws do not depend on how the run got there (a resume replays nothing)::
     evaluation    SeedSequence([seed, 2])            (fresh lifetimes for the fittest team, Z3)
 
 Files in the run folder: ``config.json``, ``metrics.csv`` (one row per generation),
-``checkpoints/gen_NNNNNN.npz``, and at the end ``final.json`` and ``fittest_team.npz``.
+``checkpoints/gen_NNNNNN.npz``, and at the end ``final.json`` and ``fittest_team.npz``. The
+folder is held by one process at a time (:mod:`conevo.experiments.folders`); a run is finished
+when both result files load and belong to it, and a resume recreates a missing or damaged one
+from the final checkpoint, exactly as the run first wrote it.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
+import json
 import subprocess
+import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -26,9 +32,17 @@ import numpy as np
 from conevo import __version__
 from conevo.experiments.checkpoints import checkpoint_path, newest_good, save_state
 from conevo.experiments.config import RunConfig
+from conevo.experiments.folders import FolderLock, clear_leftovers, stray_files
 from conevo.experiments.methods import make_method
-from conevo.experiments.teamfile import save_team
-from conevo.storage import atomic_write, load_json, save_json
+from conevo.experiments.teamfile import load_team, save_team
+from conevo.storage import (
+    atomic_write,
+    load_object,
+    output_folder,
+    output_path,
+    read_csv,
+    save_json,
+)
 from conevo.task import engine
 from conevo.task.environments import get_environment
 from conevo.task.scenario import draw_scenarios
@@ -39,6 +53,8 @@ METRICS = ("generation", "best_fitness", "mean_fitness", "best_ever_fitness",
            "team_trials", "robot_steps", "wall_s")
 #: Columns that depend on the clock, not on the seed (left out when runs are compared).
 CLOCK_COLUMNS = ("wall_s",)
+#: Keys of ``final.json`` that say which run wrote it.
+FINAL_IDENTITY = ("method", "env", "seed", "generations")
 
 
 def stream(seed: int, *key: int) -> np.random.Generator:
@@ -64,14 +80,49 @@ def write_metrics(path: Path, rows: list[dict[str, Any]]) -> None:
     atomic_write(path, buf.getvalue().encode())
 
 
+def metrics_digest(rows: list[dict[str, Any]]) -> str:
+    """SHA-256 of the rows as ``metrics.csv`` holds them, the clock aside: what ties the rows
+    to the checkpoint written with them."""
+    cells = [["" if row[c] is None else str(row[c]) for c in METRICS if c not in CLOCK_COLUMNS]
+             for row in rows]
+    return hashlib.sha256(json.dumps(cells).encode()).hexdigest()
+
+
 def read_metrics(path: Path) -> list[dict[str, Any]]:
+    """The rows of a run's ``metrics.csv`` (none if there is none yet), every value a number;
+    anything else is named damaged."""
     if not path.exists():
         return []
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = read_csv(path, METRICS)
     if rows and list(rows[0]) != list(METRICS):
         raise ValueError(f"damaged file {path}: unexpected columns")
+    for line, row in enumerate(rows, start=2):
+        try:
+            for name in METRICS:
+                float(row[name])
+        except ValueError:
+            raise ValueError(f"damaged file {path}, line {line}: {name} is not a "
+                             "number") from None
     return rows
+
+
+def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
+    """``final.json`` of the finished run in ``folder``; ``ValueError`` naming the file when
+    it or ``fittest_team.npz`` is missing, damaged, or written by another run (``identity``
+    gives the :data:`FINAL_IDENTITY` values the run must have)."""
+    path = folder / "final.json"
+    if not path.exists():
+        raise ValueError(f"{path} is missing")
+    final = load_object(path, FINAL_IDENTITY)
+    wrong = [k for k in FINAL_IDENTITY if final[k] != identity[k]]
+    if wrong:
+        raise ValueError(f"{path} belongs to another run ({wrong[0]} {final[wrong[0]]!r}, "
+                         f"not {identity[wrong[0]]!r})")
+    try:
+        load_team(folder / "fittest_team.npz")
+    except FileNotFoundError as exc:
+        raise ValueError(str(exc)) from None
+    return final
 
 
 def evaluate_team(cfg: RunConfig, nets, rows: np.ndarray, lifetimes: int,
@@ -101,13 +152,19 @@ class Run:
 
     def __init__(self, cfg: RunConfig, folder: str | Path) -> None:
         self.cfg = cfg
-        self.folder = Path(folder)
+        self.folder = output_path(folder)
         self.method = make_method(cfg)
         self.env = get_environment(cfg.env)
 
     @property
     def final_path(self) -> Path:
         return self.folder / "final.json"
+
+    @property
+    def identity(self) -> dict[str, Any]:
+        """The :data:`FINAL_IDENTITY` values of this run."""
+        return {"method": self.cfg.method, "env": self.cfg.env, "seed": self.cfg.seed,
+                "generations": self.cfg.generations}
 
     def _prepare(self, resume: bool) -> None:
         config_path = self.folder / "config.json"
@@ -116,25 +173,38 @@ class Run:
             if not resume:
                 raise ValueError(f"{self.folder} already holds a run: use --resume, or "
                                  "another --out")
-            if load_json(config_path).get("config") != record["config"]:
+            if load_object(config_path, ("config",))["config"] != record["config"]:
                 raise ValueError(f"{config_path} was written for another configuration; "
                                  "resume with the same options")
             return
-        if resume and any(self.folder.glob("*")):
-            raise ValueError(f"{self.folder} holds files but no config.json")
+        stray = stray_files(self.folder)
+        if stray:
+            raise ValueError(f"{self.folder} holds files but no config.json ({stray[0]}): "
+                             "give an empty or new folder")
         save_json(config_path, {**record, "git_commit": git_commit()})
 
     def execute(self, resume: bool = False,
                 progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
         """Run to the last generation (from the newest good checkpoint when resuming)."""
+        output_folder(self.folder)
+        with FolderLock(self.folder):
+            clear_leftovers(self.folder, self.folder / "checkpoints")
+            self._prepare(resume)
+            if resume and (self.final_path.exists()
+                           or (self.folder / "fittest_team.npz").exists()):
+                try:
+                    return finished_result(self.folder, self.identity)
+                except ValueError as exc:
+                    sys.stderr.write(f"conevo: {exc}; recreating the results from the "
+                                     "newest checkpoint\n")
+            return self._evolve(resume, progress)
+
+    def _evolve(self, resume: bool, progress: Callable[[int, int], None] | None
+                ) -> dict[str, Any]:
         cfg = self.cfg
-        self.folder.mkdir(parents=True, exist_ok=True)
-        self._prepare(resume)
-        if resume and self.final_path.exists():
-            return load_json(self.final_path)
         checkpoints = self.folder / "checkpoints"
         metrics_path = self.folder / "metrics.csv"
-        found = newest_good(checkpoints) if resume else None
+        found = newest_good(checkpoints, cfg.fingerprint()) if resume else None
         if found is None:
             start, rows = 0, []
             strategy = self.method.make_strategy(stream(cfg.seed, 0))
@@ -143,10 +213,13 @@ class Run:
             start, state = found
             strategy = self.method.restore(state["strategy"])
             counters = state["counters"]
-            rows = [r for r in read_metrics(metrics_path) if int(r["generation"]) <= start]
+            rows = [r for r in read_metrics(metrics_path) if float(r["generation"]) <= start]
             if len(rows) != start:
                 raise ValueError(f"{metrics_path} lacks rows the checkpoint of generation "
                                  f"{start} needs")
+            if metrics_digest(rows) != state["metrics"]:
+                raise ValueError(f"{metrics_path} does not match the checkpoint of generation "
+                                 f"{start} (its rows come from another run)")
         for generation in range(start, cfg.generations):
             tick = time.perf_counter()
             rows.append(self._generation(strategy, generation, counters))
@@ -156,8 +229,9 @@ class Run:
             done = generation + 1
             if done % cfg.checkpoint_every == 0 or done == cfg.generations:
                 save_state(checkpoint_path(checkpoints, done),
-                           {"generation": done, "strategy": strategy.state_dict(),
-                            "counters": counters})
+                           {"generation": done, "run": cfg.fingerprint(),
+                            "metrics": metrics_digest(rows),
+                            "strategy": strategy.state_dict(), "counters": counters})
             if progress is not None:
                 progress(done, cfg.generations)
         return self._finish(strategy, counters)

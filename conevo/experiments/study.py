@@ -6,7 +6,8 @@ whatever executes it (one process, K processes, a Ray cluster) and in whatever o
 finish. ``results.csv`` holds one row per finished run, sorted, rewritten atomically as runs
 finish; a study started again with ``resume`` skips finished runs and resumes the others from
 their newest checkpoints. When the runs are done, the controls the report compares with are
-evaluated (:mod:`conevo.experiments.controls`).
+evaluated (:mod:`conevo.experiments.controls`). The study folder is held by one process at a
+time, and each run folder by the process running it (:mod:`conevo.experiments.folders`).
 """
 
 from __future__ import annotations
@@ -21,7 +22,16 @@ import numpy as np
 
 from conevo.experiments.config import METHODS, resolve
 from conevo.experiments.controls import study_controls
-from conevo.storage import atomic_write, load_json, save_json
+from conevo.experiments.folders import FolderLock, clear_leftovers
+from conevo.experiments.run import finished_result
+from conevo.storage import (
+    atomic_write,
+    load_object,
+    output_folder,
+    output_path,
+    read_csv,
+    save_json,
+)
 
 RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "team_size", "populations",
                   "evaluations", "robot_steps", "wall_s")
@@ -60,6 +70,10 @@ def execute_run(spec: dict[str, Any], profile: dict[str, Any]) -> dict[str, Any]
 
 
 def result_row(spec: RunSpec, final: dict[str, Any]) -> dict[str, Any]:
+    """The ``results.csv`` row of a run from its ``final.json``."""
+    lacking = [k for k in RESULT_COLUMNS[4:] if k not in final]
+    if lacking:
+        raise ValueError(f"damaged file {Path(spec.folder) / 'final.json'}: no {lacking[0]!r}")
     return {"env": spec.env, "method": spec.method, "run": spec.run, "seed": spec.seed,
             **{k: final[k] for k in RESULT_COLUMNS[4:]}}
 
@@ -84,7 +98,7 @@ class Study:
             resolve(profile, m, envs[0], 0)
         self.profile = profile
         # absolute, so that a worker started elsewhere (a Ray node) writes in the same place
-        self.out = Path(out).absolute()
+        self.out = output_path(out).absolute()
         self.seed = seed
         self.specs = [
             RunSpec(env, m, r, run_seed(seed, env, m, r),
@@ -109,19 +123,24 @@ class Study:
             if not resume:
                 raise ValueError(f"{self.out} already holds a study: use --resume, or "
                                  "another --out")
-            if load_json(path) != self._record():
+            if load_object(path) != self._record():
                 raise ValueError(f"{path} describes another study; resume with the same "
                                  "profile, environments, methods, runs and seed")
             return
         save_json(path, self._record())
 
     def finished(self) -> dict[tuple[int, str, int], dict[str, Any]]:
-        """Result rows of the runs that are already done."""
+        """Result rows of the runs that are already done (a run whose result files are
+        missing, damaged or another run's is not: resuming it recreates them)."""
+        generations = self.profile["run"]["generations"]
         rows = {}
         for s in self.specs:
-            final = Path(s.folder) / "final.json"
-            if final.exists():
-                rows[s.key] = result_row(s, load_json(final))
+            identity = {"method": s.method, "env": s.env, "seed": s.seed,
+                        "generations": generations}
+            try:
+                rows[s.key] = result_row(s, finished_result(Path(s.folder), identity))
+            except ValueError:
+                continue
         return rows
 
     def write_results(self, rows: dict[tuple[int, str, int], dict[str, Any]]) -> None:
@@ -134,23 +153,26 @@ class Study:
 
     def execute(self, executor, resume: bool = False, progress=None) -> list[dict[str, Any]]:
         """Run every unfinished cell with ``executor``; returns the sorted results rows."""
-        self.out.mkdir(parents=True, exist_ok=True)
-        self.prepare(resume)
-        rows = self.finished()
-        self.write_results(rows)
-        todo = [s for s in self.specs if s.key not in rows]
-        if progress is not None:
-            progress(len(rows), len(self.specs))
-        for row in executor.run(execute_run, [asdict(s) for s in todo], self.profile):
-            rows[(row["env"], row["method"], row["run"])] = row
+        output_folder(self.out)
+        with FolderLock(self.out):
+            clear_leftovers(self.out, self.out / "controls")
+            self.prepare(resume)
+            rows = self.finished()
+            # a finished run's folder is written only by the study (its homogeneous control)
+            clear_leftovers(*(Path(s.folder) for s in self.specs if s.key in rows))
             self.write_results(rows)
+            todo = [s for s in self.specs if s.key not in rows]
             if progress is not None:
                 progress(len(rows), len(self.specs))
-        study_controls(self.profile, self.specs, self.seed, self.out)
-        return read_results(self.results_path)
+            for row in executor.run(execute_run, [asdict(s) for s in todo], self.profile):
+                rows[(row["env"], row["method"], row["run"])] = row
+                self.write_results(rows)
+                if progress is not None:
+                    progress(len(rows), len(self.specs))
+            study_controls(self.profile, self.specs, self.seed, self.out)
+            return read_results(self.results_path)
 
 
 def read_results(path: str | Path) -> list[dict[str, Any]]:
     """The rows of a ``results.csv``."""
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+    return read_csv(path, RESULT_COLUMNS)

@@ -29,6 +29,7 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 from conevo.experiments.study import Study
+from conevo.storage import output_folder, output_path, read_text
 from conevo.task.params import MODELS, TaskParams
 
 #: Each option of the readings issue, at the value the sweep turns it on with.
@@ -68,11 +69,15 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
     if spec.endswith(".toml"):
         path = Path(spec)
         try:
-            data = tomllib.loads(path.read_text())
+            data = tomllib.loads(read_text(path))
         except FileNotFoundError:
             raise FileNotFoundError(f"no such readings file: {path}") from None
         except tomllib.TOMLDecodeError as exc:
             raise ValueError(f"readings file {path} is not valid TOML: {exc}") from None
+        lone = [name for name, options in data.items() if not isinstance(options, dict)]
+        if lone:
+            raise ValueError(f"readings file {path}: {lone[0]} must be a table "
+                             f"([{lone[0]}]) of task options")
         readings = {name: dict(options) for name, options in data.items()}
     elif spec == "standard":
         readings = standard_readings()
@@ -100,7 +105,7 @@ class Sweep:
     def __init__(self, profile: dict[str, Any], readings: dict[str, dict[str, Any]],
                  envs: list[int], methods: list[str], runs: int, seed: int,
                  out: str | Path) -> None:
-        self.out = Path(out)
+        self.out = output_path(out)
         self.readings = readings
         self.studies: dict[str, Study] = {}
         for name, options in readings.items():
@@ -117,7 +122,7 @@ class Sweep:
         """Run every reading's study, then write ``readings.csv`` and ``readings.png``."""
         from conevo.analysis.readings import write_summary
 
-        self.out.mkdir(parents=True, exist_ok=True)
+        output_folder(self.out)
         done = 0
         for study in self.studies.values():
             base = done

@@ -44,13 +44,19 @@ def save_team(path: str | Path, nets: DenseNets | GraphNets, team: np.ndarray,
 
 
 def load_team(path: str | Path) -> TeamFile:
+    """The team in ``path``; anything that is not a whole, consistent team file (a missing
+    array, networks whose indices or weights are wrong, rows outside them) is refused with a
+    ``ValueError`` naming the file."""
     arrays = load_npz(path)
     try:
         nets = load_nets({k[4:]: v for k, v in arrays.items() if k.startswith("net_")})
-        team = np.asarray(arrays["team"], np.int64)
+        team = arrays["team"]
         params = TaskParams.from_dict(json.loads(str(arrays["task_options"])))
-    except (KeyError, json.JSONDecodeError) as exc:
+    except KeyError as exc:
         raise ValueError(f"{path} is not a team file (missing {exc})") from None
-    if team.ndim != 1 or team.size == 0 or team.min() < 0 or team.max() >= nets.size:
+    except (ValueError, TypeError) as exc:  # JSONDecodeError is a ValueError
+        raise ValueError(f"{path} is not a usable team file: {exc}") from None
+    if team.ndim != 1 or team.size == 0 or team.dtype.kind not in "iu" or team.min() < 0 \
+            or team.max() >= nets.size:
         raise ValueError(f"{path}: team rows do not fit its networks")
-    return TeamFile(nets, team, params)
+    return TeamFile(nets, team.astype(np.int64), params)

@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from conevo.networks.activation import check_slope, sigmoid, sigmoid_ufunc
+from conevo.networks.stored import check_finite, stored_array, stored_scalar
 
 
 @dataclass(frozen=True)
@@ -149,12 +150,14 @@ class DenseNets:
 
     @classmethod
     def from_arrays(cls, d: dict[str, np.ndarray]) -> DenseNets:
-        """Inverse of :meth:`arrays`; checks that the shapes fit together."""
-        nets = cls(
-            *(np.ascontiguousarray(d[k], dtype=np.float64)
-              for k in ("w_in", "w_ctx", "b_hid", "w_out", "b_out")),
-            slope=float(d["slope"]),
-        )
+        """Inverse of :meth:`arrays`; checks that the shapes fit together and that every
+        weight is a finite number."""
+        what = "dense network"
+        dims = {"w_in": 3, "w_ctx": 3, "b_hid": 2, "w_out": 3, "b_out": 2}
+        weights = {k: np.ascontiguousarray(stored_array(d, k, ndim, "iuf", what), np.float64)
+                   for k, ndim in dims.items()}
+        check_finite(weights, what)
+        nets = cls(**weights, slope=float(stored_scalar(d, "slope", "iuf", what)))
         n, _, h = nets.w_in.shape
         o = nets.w_out.shape[2]
         if (nets.w_ctx.shape[0], nets.w_ctx.shape[2]) != (n, h) or nets.b_hid.shape != (n, h) \

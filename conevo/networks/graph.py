@@ -25,6 +25,7 @@ import numba
 import numpy as np
 
 from conevo.networks.activation import check_slope, sigmoid
+from conevo.networks.stored import check_finite, stored_array, stored_scalar
 
 
 @dataclass(frozen=True)
@@ -175,28 +176,35 @@ class GraphNets:
 
     @classmethod
     def from_arrays(cls, d: dict[str, np.ndarray]) -> GraphNets:
-        """Inverse of :meth:`arrays`; checks that every index stays inside its array."""
-        nets = cls(
-            int(d["n_inputs"]), int(d["n_outputs"]),
-            np.ascontiguousarray(d["order"], np.int32),
-            np.ascontiguousarray(d["n_compute"], np.int32),
-            np.ascontiguousarray(d["in_start"], np.int32),
-            np.ascontiguousarray(d["in_src"], np.int32),
-            np.ascontiguousarray(d["in_w"], np.float64),
-            int(d["n_slots"]), float(d["slope"]),
-        )
-        ok = (
-            nets.order.shape[1] + 1 == nets.in_start.shape[1]
-            and nets.in_src.shape == nets.in_w.shape
-            and nets.n_slots >= nets.n_inputs + 1 + nets.n_outputs
-            and (nets.n_compute >= 0).all() and (nets.n_compute <= nets.order.shape[1]).all()
-            and (nets.order >= 0).all() and (nets.order < nets.n_slots).all()
-            and (nets.in_src >= 0).all() and (nets.in_src < nets.n_slots).all()
-            and (nets.in_start >= 0).all() and (nets.in_start <= nets.in_src.shape[1]).all()
-            and (np.diff(nets.in_start, axis=1) >= 0).all()
-        )
-        if not ok:
-            raise ValueError("graph network arrays have inconsistent shapes or indices")
+        """Inverse of :meth:`arrays`; checks that every array has a row per graph, that every
+        index stays inside its array and that every weight is a finite number (the compiled
+        evaluator indexes without checks)."""
+        what = "graph network"
+        p, o, n_slots = (stored_scalar(d, k, "iu", what)
+                         for k in ("n_inputs", "n_outputs", "n_slots"))
+        order, in_start, in_src = (stored_array(d, k, 2, "iu", what)
+                                   for k in ("order", "in_start", "in_src"))
+        n_compute = stored_array(d, "n_compute", 1, "iu", what)
+        in_w = stored_array(d, "in_w", 2, "iuf", what)
+        check_finite({"in_w": in_w}, what)
+        graphs, slots = order.shape
+        if not (p >= 1 and o >= 1
+                and n_compute.shape[0] == in_start.shape[0] == in_src.shape[0] == graphs
+                and in_start.shape[1] == slots + 1 and in_src.shape == in_w.shape):
+            raise ValueError("graph network arrays have inconsistent shapes")
+        computed = np.arange(slots)[None, :] < n_compute[:, None]
+        if not (p + 1 + o <= n_slots < 2**31
+                and (n_compute >= 0).all() and (n_compute <= slots).all()
+                and (order >= 0).all() and (order < n_slots).all()
+                and (order[computed] > p).all()  # computed nodes are outputs or hidden ones
+                and (in_src >= 0).all() and (in_src < n_slots).all()
+                and (in_start >= 0).all() and (in_start <= in_src.shape[1]).all()
+                and (np.diff(in_start, axis=1) >= 0).all()):
+            raise ValueError("graph network arrays have indices outside their arrays")
+        nets = cls(int(p), int(o), *(np.ascontiguousarray(a, np.int32)
+                                     for a in (order, n_compute, in_start, in_src)),
+                   np.ascontiguousarray(in_w, np.float64), int(n_slots),
+                   float(stored_scalar(d, "slope", "iuf", what)))
         check_slope(nets.slope, "graph network slope")
         return nets
 

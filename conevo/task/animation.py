@@ -7,10 +7,13 @@ caller gives, e.g. their specialisation), and the structure's progress.
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from conevo.storage import atomic_write
 
 TYPE_COLORS = {0: "#e4572e", 1: "#2e86ab", 2: "#f3a712"}  # A, B, C
 ROBOT_COLORS = {"A": "#e4572e", "B": "#2e86ab", "C": "#f3a712", "none": "#555555"}
@@ -41,6 +44,17 @@ class Recorder:
         return len(self.robots)
 
 
+def check_gif_path(path: str | Path) -> Path:
+    """``path`` if an animation can be written there (a ``.gif`` name that is not a folder),
+    else a ``ValueError`` naming it; called before a simulation, not after."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"--gif {path} is a folder: name a .gif file")
+    if path.suffix.lower() != ".gif":
+        raise ValueError(f"--gif {path}: the animation's name must end in .gif")
+    return path
+
+
 def render_gif(rec: Recorder, path: str | Path, robot_labels: list[str] | None = None,
                frames: int = 200, fps: int = 20, title: str = "") -> Path:
     """Write the recording as an animated GIF of at most ``frames`` frames."""
@@ -53,8 +67,7 @@ def render_gif(rec: Recorder, path: str | Path, robot_labels: list[str] | None =
 
     if len(rec) == 0:
         raise ValueError("nothing was recorded")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    path = check_gif_path(path)
     p = rec.params
     n_robots = rec.robots[0].shape[0]
     labels = robot_labels or ["none"] * n_robots
@@ -86,6 +99,7 @@ def render_gif(rec: Recorder, path: str | Path, robot_labels: list[str] | None =
         fig.canvas.draw()
         images.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3]))
     plt.close(fig)
-    images[0].save(path, save_all=True, append_images=images[1:], duration=1000 // fps,
-                   loop=0, optimize=True)
-    return path
+    buf = io.BytesIO()
+    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:],
+                   duration=1000 // fps, loop=0, optimize=True)
+    return atomic_write(path, buf.getvalue())

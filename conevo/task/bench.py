@@ -10,8 +10,20 @@ import numpy as np
 from conevo.task import engine, reference
 from conevo.task.environments import get_environment
 from conevo.task.params import TaskParams
-from conevo.task.scenario import draw_scenarios
+from conevo.task.scenario import check_placeable, draw_scenarios
+from conevo.task.sizes import batch_bytes, check_fits, dense_bytes
 from conevo.task.trials import Trials
+
+
+def check_random_batch(params: TaskParams, env_id: int, trials: int, robots: int,
+                       lifetimes: int) -> None:
+    """Raise ``ValueError`` when the robots of :func:`random_team_batch` cannot be placed or
+    its arrays cannot fit in memory (checked before anything is drawn)."""
+    env = get_environment(env_id)
+    check_placeable(params, env, robots)
+    check_fits(batch_bytes(env, trials, lifetimes, robots)
+               + dense_bytes(params.network_layout(), trials * robots),
+               f"{trials:,} team trials x {robots:,} robots x {lifetimes:,} lifetimes")
 
 
 def random_team_batch(params: TaskParams, env_id: int, trials: int, robots: int,
@@ -19,6 +31,7 @@ def random_team_batch(params: TaskParams, env_id: int, trials: int, robots: int,
     """Random CONE-2 controllers (weights U(-1, 1)), one per robot, on common scenes."""
     env = get_environment(env_id)
     layout = params.network_layout()
+    check_random_batch(params, env_id, trials, robots, lifetimes)
     nets = layout.assemble(rng.uniform(-1, 1, (trials * robots, layout.n_hidden,
                                                layout.neuron_genes)))
     scen = draw_scenarios(params, env, robots, lifetimes, rng)

@@ -26,6 +26,12 @@ CHOICES: dict[str, tuple[str, ...]] = {
 }
 
 #: Names of the 22 sensory inputs of decisions C1 (SI-0 .. SI-21), in input order.
+#: Largest iterations per lifetime and hidden neurons per controller (333 and 100 times the
+#: paper's 3000 and 10): beyond them a lifetime or a network is no longer a study of this task,
+#: and the engine's counters and the populations' memory would not hold.
+MAX_ITERATIONS = 1_000_000
+MAX_HIDDEN_NEURONS = 1_000
+
 BASE_INPUT_NAMES: tuple[str, ...] = (
     *(f"block_{t}_{q}" for t in "ABC" for q in "NSEW"),
     "demand_A", "demand_B", "demand_C",
@@ -86,8 +92,11 @@ class TaskParams:
             raise ValueError("task option arena_size: only the 1 x 1 arena is supported")
         if not 0 <= self.time_decay <= 1:
             raise ValueError(f"task option time_decay must be in [0, 1], got {self.time_decay}")
-        if self.iterations < 1 or self.hidden_neurons < 1:
-            raise ValueError("task options iterations and hidden_neurons must be >= 1")
+        for name, high in (("iterations", MAX_ITERATIONS),
+                           ("hidden_neurons", MAX_HIDDEN_NEURONS)):
+            if not 1 <= getattr(self, name) <= high:
+                raise ValueError(f"task option {name} must be in 1..{high:,}, "
+                                 f"got {getattr(self, name)!r}")
         if any(r <= 0 for r in self.rewards):
             raise ValueError(f"task option rewards must be positive, got {self.rewards}")
         for name, allowed in CHOICES.items():
@@ -143,11 +152,13 @@ class TaskParams:
 
     # ------------------------------------------------------------------ construction
     def replace(self, **options: Any) -> TaskParams:
-        """A copy with ``options`` changed (each validated)."""
+        """A copy with ``options`` changed (each validated; a list, as TOML and JSON give
+        them, is taken for a tuple)."""
         unknown = sorted(set(options) - {f.name for f in dataclasses.fields(self)})
         if unknown:
             raise ValueError(f"unknown task option {unknown[0]!r}")
-        return dataclasses.replace(self, **options)
+        return dataclasses.replace(self, **{k: tuple(v) if isinstance(v, list) else v
+                                            for k, v in options.items()})
 
     @classmethod
     def from_model(cls, model: str = "literal", **options: Any) -> TaskParams:
@@ -163,8 +174,10 @@ class TaskParams:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> TaskParams:
-        """Inverse of :meth:`to_dict` (lists become tuples)."""
-        return cls().replace(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+        """Inverse of :meth:`to_dict`."""
+        if not isinstance(d, dict):
+            raise ValueError(f"task options must be a mapping of names to values, got {d!r:.60}")
+        return cls().replace(**d)
 
 
 def _check_type(name: str, value: Any, default: Any) -> None:

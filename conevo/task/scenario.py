@@ -4,10 +4,17 @@ Blocks are placed first, then robots, each uniformly inside the arena and reject
 disc would touch the construction zone or another object. Placing the blocks first means the
 blocks of a scene do not depend on how many robots it holds; a team smaller than the scene uses
 its first robots. Each lifetime also carries a 64-bit noise key (see :mod:`conevo.task.noise`).
+
+Random placement slows down sharply as the discs fill the arena (random sequential adsorption
+jams near 55 % cover), so a scene whose discs would cover more than :data:`MAX_COVER` of the
+arena outside the zone is refused before any is drawn: 10 robots and 10 blocks of the paper
+cover 0.4 %; the limit allows about 1,100 robots of the paper's size, placed in about a second
+per lifetime.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,6 +23,8 @@ from conevo.task.environments import Environment
 from conevo.task.params import TaskParams
 
 _MAX_TRIES = 100_000
+#: Largest share of the arena outside the zone that a scene's discs may cover.
+MAX_COVER = 0.35
 
 
 @dataclass(frozen=True)
@@ -49,6 +58,7 @@ def draw_scenarios(params: TaskParams, env: Environment, n_robots: int, lifetime
     """Random starting scenes for ``lifetimes`` lifetimes of up to ``n_robots`` robots."""
     if n_robots < 1 or lifetimes < 1:
         raise ValueError("a scenario needs at least one robot and one lifetime")
+    check_placeable(params, env, n_robots)
     robots = np.empty((lifetimes, n_robots, 2))
     blocks = np.empty((lifetimes, env.n_blocks, 2))
     for life in range(lifetimes):
@@ -59,6 +69,17 @@ def draw_scenarios(params: TaskParams, env: Environment, n_robots: int, lifetime
             robots[life, r] = _place(params, params.robot_radius, placed, rng)
     keys = rng.integers(0, 2**63, size=lifetimes, dtype=np.int64).astype(np.uint64)
     return Scenarios(robots, blocks, keys)
+
+
+def check_placeable(params: TaskParams, env: Environment, n_robots: int) -> None:
+    """Raise ``ValueError`` when ``n_robots`` robots and the blocks of ``env`` would cover more
+    than :data:`MAX_COVER` of the arena outside the zone (they could not be placed)."""
+    discs = n_robots * params.robot_radius ** 2 + env.n_blocks * params.block_radius ** 2
+    cover = math.pi * discs / (params.arena_size ** 2 - math.pi * params.zone_radius ** 2)
+    if cover > MAX_COVER:
+        raise ValueError(f"{n_robots} robots and {env.n_blocks} blocks would cover "
+                         f"{cover:.0%} of the arena, more than the {MAX_COVER:.0%} that random "
+                         "placement can fill: use fewer robots or smaller discs")
 
 
 def _place(params: TaskParams, radius: float, placed: list[tuple[float, float, float]],

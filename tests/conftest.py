@@ -1,4 +1,5 @@
-"""The ``conevo`` fixture: run the command line in-process and capture what it prints."""
+"""Fixtures shared by every test folder: ``conevo`` runs the command line in-process and
+captures what it prints."""
 
 import pytest
 

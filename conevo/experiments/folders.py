@@ -1,0 +1,67 @@
+"""Run and study folders: claiming a folder for one process, and clearing what a killed
+process left behind.
+
+A folder is claimed with an exclusive ``flock`` on ``FOLDER/.lock`` for as long as a run or a
+study writes into it, so two processes never write one folder at once: the second is refused
+with the process id of the first. The kernel releases the lock when its process ends, however
+it ends (``kill -9`` included), so the lock of a dead process is free and the next process
+simply takes it; the file itself stays, and is no part of the results.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from pathlib import Path
+
+from conevo.storage import is_temporary
+
+#: The lock file of a claimed folder.
+LOCK = ".lock"
+
+
+class FolderLock:
+    """``with FolderLock(folder):`` holds the folder for this process (see the module doc)."""
+
+    def __init__(self, folder: Path) -> None:
+        self.path = Path(folder) / LOCK
+        self._fd: int | None = None
+
+    def __enter__(self) -> FolderLock:
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise ValueError(f"{self.path.parent}: cannot write into it ({exc.strerror})") \
+                from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip()
+            os.close(fd)
+            raise ValueError(f"{self.path.parent} is in use by another conevo process"
+                             f"{f' (pid {holder})' if holder else ''}: wait for it to end, "
+                             "or choose another --out") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        self._fd = fd
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._fd is not None:
+            os.close(self._fd)  # closing the only descriptor releases the lock
+            self._fd = None
+
+
+def clear_leftovers(*folders: Path) -> None:
+    """Delete the temporaries of atomic writes that a killed process left in ``folders`` (call
+    it holding their lock: no live writer can own them)."""
+    for folder in folders:
+        if folder.is_dir():
+            for path in folder.iterdir():
+                if is_temporary(path) and path.is_file():
+                    path.unlink(missing_ok=True)
+
+
+def stray_files(folder: Path) -> list[str]:
+    """Names in ``folder`` other than its lock (what makes it not a fresh folder)."""
+    return sorted(p.name for p in folder.iterdir() if p.name != LOCK)

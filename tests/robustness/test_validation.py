@@ -1,0 +1,130 @@
+"""Class 5: every option is validated, every option can be set, every bad file is named.
+
+A refused case is ``(name, setup, culprit)``: ``setup(tmp_path, copy_of, study)`` returns the
+arguments of a conevo command that must exit 2 with one line naming ``culprit``, before
+anything is written.
+"""
+
+import json
+import shutil
+
+import pytest
+
+from conevo.experiments.sweep import load_readings
+from tests.robustness.helpers import STUDY, evolve_args, one_line, unfinished_with, write
+
+RUN = ["--env", "1", "--profile", "smoke", "--quiet"]
+#: A tiny profile; its [task] table comes last, for cases to add options to.
+PROFILE = ("[run]\ngenerations = 1\nteam_trials_per_generation = 4\nlifetimes = 1\n"
+           "eval_lifetimes = 1\nmax_robots = 3\ncheckpoint_every = 1\n[task]\niterations = 20\n")
+
+
+def other_section(method, key):
+    """A bad key in the section of the method that is not run."""
+    return lambda tmp, copy_of, study: ["evolve", "--method", method, *RUN, "--set", key,
+                                        "--out", tmp / "run"]
+
+
+def with_profile(text):
+    def setup(tmp, copy_of, study):
+        return ["evolve", "--method", "neat", "--env", "1", "--quiet", "--out", tmp / "run",
+                "--profile", write(tmp / "profile.toml", text)]
+
+    return setup
+
+
+def with_readings(text):
+    def setup(tmp, copy_of, study):
+        return ["sweep", "--readings", write(tmp / "readings.toml", text), *STUDY,
+                "--out", tmp / "sweep"]
+
+    return setup
+
+
+def resumed_with(name, data):
+    def setup(tmp, copy_of, study):
+        folder = copy_of("neat")
+        unfinished_with(name, data)(folder)
+        return [*evolve_args("neat", 3, folder), "--resume"]
+
+    return setup
+
+
+def reported_with(name, data):
+    def setup(tmp, copy_of, study):
+        folder = tmp / "study"
+        shutil.copytree(study, folder)
+        write(folder / name, data)
+        return ["report", folder, "--out", tmp / "report"]
+
+    return setup
+
+
+def a_word_in_row_3(folder):
+    """``metrics.csv`` with a word for the second value of its third row."""
+    lines = (folder / "metrics.csv").read_text().splitlines()
+    fields = lines[3].split(",")
+    fields[1] = "zero"
+    lines[3] = ",".join(fields)
+    return "\n".join(lines) + "\n"
+
+
+def gif(target):
+    def setup(tmp, copy_of, study):
+        (tmp / "folder").mkdir(exist_ok=True)
+        return ["simulate", "--env", "1", "--controller", "scripted", "--gif", target(tmp)]
+
+    return setup
+
+
+def replay_gif(tmp, copy_of, study):
+    return ["replay", study / "runs" / "env01-neat-run00", "--gif", tmp]
+
+
+REFUSED = [
+    ("neat section of a CONE-2 run", other_section("cone2", "neat.bogus=1"), "'bogus'"),
+    ("cone2 section of a NEAT run", other_section("neat", "cone2.subpop_size=1"),
+     "subpop_size"),
+    ("cone2 section of a NEAT study",
+     lambda tmp, copy_of, study: ["study", "--methods", "neat", *STUDY[:-1], "--set",
+                                  "cone2.credit=nobody", "--out", tmp / "s"], "credit"),
+    ("a tuple of the wrong length from TOML", with_profile(PROFILE + "rewards = [1.0, 2.0]\n"),
+     "rewards"),
+    ("a tuple of the wrong length from --set", other_section("neat", "task.zone_center=0.5"),
+     "zone_center"),
+    ("a binary profile", with_profile(b"\x89PNG\r\n\x1a\n\x00"), "profile.toml"),
+    ("a binary readings file", with_readings(b"\xff\xfe\x00\x01"), "readings.toml"),
+    ("a readings file with a top-level scalar", with_readings("literal = 1\n"),
+     "readings.toml"),
+    ("a binary metrics.csv on resume", resumed_with("metrics.csv", b"\x00\xff\x10"),
+     "metrics.csv"),
+    ("a word in metrics.csv on resume", resumed_with("metrics.csv", a_word_in_row_3),
+     "metrics.csv, line 4"),
+    ("a binary results.csv", reported_with("results.csv", b"\xff\xfe\x00"), "results.csv"),
+    ("a binary metrics.csv", reported_with("runs/env01-cone2-run00/metrics.csv", b"\x89\x00"),
+     "metrics.csv"),
+    ("--gif a folder", gif(lambda tmp: tmp / "folder"), "is a folder"),
+    ("--gif without .gif", gif(lambda tmp: tmp / "team.png"), "must end in .gif"),
+    ("replay --gif a folder", replay_gif, "is a folder"),
+]
+
+
+@pytest.mark.parametrize("name, setup, culprit", REFUSED, ids=[c[0] for c in REFUSED])
+def test_bad_options_and_files_are_named(name, setup, culprit, tmp_path, copy_of, study,
+                                         conevo):
+    code, _, err = conevo(*setup(tmp_path, copy_of, study))
+    assert code == 2 and one_line(err, culprit), err
+    for written in ("run", "s", "sweep", "report"):
+        assert not (tmp_path / written).exists()
+
+
+def test_tuple_options_can_be_set_from_toml(tmp_path, conevo):
+    profile = write(tmp_path / "tuples.toml",
+                    PROFILE + "rewards = [1.0, 2.0, 3.0]\nzone_center = [0.3, 0.7]\n")
+    code, _, err = conevo("evolve", "--method", "neat", "--env", "2", "--profile", profile,
+                          "--quiet", "--out", tmp_path / "run")
+    assert code == 0, err
+    task = json.loads((tmp_path / "run" / "config.json").read_text())["config"]["task"]
+    assert task["rewards"] == [1.0, 2.0, 3.0] and task["zone_center"] == [0.3, 0.7]
+    readings = write(tmp_path / "readings.toml", "[cheap]\nrewards = [1, 1, 1]\n")
+    assert load_readings(str(readings)) == {"cheap": {"rewards": [1, 1, 1]}}
