@@ -31,8 +31,7 @@ class FolderLock:
         try:
             fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
         except OSError as exc:
-            raise ValueError(f"{self.path.parent}: cannot write into it ({exc.strerror})") \
-                from None
+            raise self._unwritable(exc) from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -41,10 +40,20 @@ class FolderLock:
             raise ValueError(f"{self.path.parent} is in use by another conevo process"
                              f"{f' (pid {holder})' if holder else ''}: wait for it to end, "
                              "or choose another --out") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        except OSError as exc:  # a file system without locks (some network mounts)
+            os.close(fd)
+            raise ValueError(f"{self.path.parent}: cannot lock it ({exc.strerror})") from None
+        try:  # the holder's pid, for the message above
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        except OSError as exc:
+            os.close(fd)
+            raise self._unwritable(exc) from None
         self._fd = fd
         return self
+
+    def _unwritable(self, exc: OSError) -> ValueError:
+        return ValueError(f"{self.path.parent}: cannot write into it ({exc.strerror})")
 
     def __exit__(self, *exc: object) -> None:
         if self._fd is not None:

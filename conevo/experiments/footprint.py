@@ -2,10 +2,11 @@
 
 A run's large allocations are the engine batches (:func:`conevo.task.sizes.batch_bytes`) of a
 generation, of the final evaluation and of the random-floor control, and the method's own
-arrays: CONE-2's populations and the controllers it assembles for every team trial, NEAT's
-genomes and their packed graphs. :func:`check_run_fits` refuses a configuration whose largest
-need exceeds the memory of this machine, naming the options that make it, and a scene its
-robots could not be placed in; both before anything is written or allocated.
+arrays, held throughout the run: CONE-2's populations and the controllers it assembles for
+every team trial, NEAT's genomes and their packed graphs. Teams are counted at their largest.
+:func:`check_run_fits` refuses a configuration whose largest step exceeds the memory of this
+machine, naming the options that take most of it, and a scene its robots could not be placed
+in; both before anything is written or allocated.
 """
 
 from __future__ import annotations
@@ -19,44 +20,46 @@ from conevo.task.sizes import NUMBER, batch_bytes, check_fits, dense_bytes
 GENOME_OVERHEAD = 2048
 
 
-def run_needs(cfg: RunConfig, algorithm) -> dict[str, int]:
-    """Bytes of each large step of a run, by what a message should name; ``algorithm`` is the
-    method's resolved configuration (:meth:`Method.config`)."""
+def run_needs(cfg: RunConfig, algorithm) -> list[dict[str, int]]:
+    """Bytes a run holds at once in each of its steps (evolution, the final evaluation, the
+    random-floor control), by what a message should name; ``algorithm`` is the method's
+    resolved configuration (:meth:`Method.config`)."""
     from conevo.experiments.controls import FLOOR_TEAMS
 
     env = get_environment(cfg.env)
     robots, trials = cfg.max_robots, cfg.team_trials_per_generation
     if cfg.method == "cone2":
         layout = algorithm.layout
-        pops = algorithm.max_populations
+        team = algorithm.max_populations
         # every trial's team: its genotypes, then the networks assembled from them
-        teams = dense_bytes(layout, trials * pops)
+        candidates = dense_bytes(layout, trials * team)
         # the populations, the offspring bred from them, and the checkpoint's copy
-        method = ("CONE-2's populations (cone2.max_populations x task.hidden_neurons x "
-                  "cone2.subpop_size)",
-                  NUMBER * 3 * pops * layout.n_hidden * algorithm.subpop_size
+        method = ("CONE-2's populations: cone2.max_populations x task.hidden_neurons x "
+                  "cone2.subpop_size",
+                  NUMBER * 3 * team * layout.n_hidden * algorithm.subpop_size
                   * layout.neuron_genes)
     else:
+        team = robots
         links = (algorithm.num_inputs + 1) * algorithm.num_outputs
-        teams = NUMBER * trials * 2 * links  # the packed graphs of the generation
-        method = ("NEAT's genomes (team_trials_per_generation)",
+        candidates = NUMBER * trials * 2 * links  # the packed graphs of the generation
+        method = ("NEAT's genomes: team_trials_per_generation",
                   trials * (NUMBER * 5 * links + GENOME_OVERHEAD))
-    floor_layout = cfg.task.network_layout()
-    return {
-        "a generation (team_trials_per_generation x lifetimes x max_robots)":
-            batch_bytes(env, trials, cfg.lifetimes, robots) + teams,
-        "the final evaluation (eval_lifetimes x max_robots)":
-            batch_bytes(env, 1, cfg.eval_lifetimes, robots),
-        f"the random-floor control ({FLOOR_TEAMS} teams x eval_lifetimes x max_robots)":
+    return [
+        {"a generation: team_trials_per_generation x lifetimes x max_robots":
+            batch_bytes(env, trials, cfg.lifetimes, robots, team) + candidates,
+         method[0]: method[1]},
+        {"the final evaluation: eval_lifetimes x max_robots":
+            batch_bytes(env, 1, cfg.eval_lifetimes, robots, team),
+         method[0]: method[1]},
+        {f"the random-floor control: {FLOOR_TEAMS} teams x eval_lifetimes x max_robots":
             batch_bytes(env, FLOOR_TEAMS, cfg.eval_lifetimes, robots)
-            + dense_bytes(floor_layout, FLOOR_TEAMS * robots),
-        method[0]: method[1],
-    }
+            + dense_bytes(cfg.task.network_layout(), FLOOR_TEAMS * robots)},
+    ]
 
 
 def check_run_fits(cfg: RunConfig, algorithm) -> None:
     """Raise ``ValueError`` when the run's robots cannot be placed or its largest step cannot
-    fit in this machine's memory."""
+    fit in this machine's memory (naming what takes most of that step)."""
     check_placeable(cfg.task, get_environment(cfg.env), cfg.max_robots)
-    what, nbytes = max(run_needs(cfg, algorithm).items(), key=lambda item: item[1])
-    check_fits(nbytes, what)
+    peak = max(run_needs(cfg, algorithm), key=lambda step: sum(step.values()))
+    check_fits(sum(peak.values()), "this run", most=max(peak, key=peak.get))

@@ -163,8 +163,7 @@ class Run:
     @property
     def identity(self) -> dict[str, Any]:
         """The :data:`FINAL_IDENTITY` values of this run."""
-        return {"method": self.cfg.method, "env": self.cfg.env, "seed": self.cfg.seed,
-                "generations": self.cfg.generations}
+        return {k: getattr(self.cfg, k) for k in FINAL_IDENTITY}
 
     def _prepare(self, resume: bool) -> None:
         config_path = self.folder / "config.json"

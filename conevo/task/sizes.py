@@ -23,12 +23,15 @@ NUMBER = 8
 _CGROUP_LIMITS = ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes")
 
 
-def batch_bytes(env: Environment, trials: int, lifetimes: int, robots: int) -> int:
-    """Bytes of the scenes, trials and outcome of one engine call."""
-    scene = 2 * robots + 2 * env.n_blocks + 1            # positions and the noise key
-    outcome = robots * (3 + 3 + 3 + 1 + 3) + 3 + len(env.schema)
-    per_lifetime = 2 * scene + outcome                    # the scenes, then the trials' copy
-    return NUMBER * (trials * lifetimes * per_lifetime + trials * robots)
+def batch_bytes(env: Environment, trials: int, lifetimes: int, robots: int,
+                team: int | None = None) -> int:
+    """Bytes of the scenes, trials and outcome of one engine call: scenes of ``robots``
+    robots, tiled over the trials, and teams of ``team`` robots (default ``robots``)."""
+    team = robots if team is None else team
+    scenes = 2 * robots + 2 * env.n_blocks + 1           # positions and the noise key
+    outcome = team * (3 + 3 + 3 + 1 + 3) + 3 + len(env.schema)
+    per_lifetime = scenes + 2 * team + outcome            # the trials' copy of the team's starts
+    return NUMBER * (trials * lifetimes * per_lifetime + trials * team)
 
 
 def dense_bytes(layout: DenseLayout, networks: int) -> int:
@@ -61,9 +64,11 @@ def gib(nbytes: float) -> str:
     return f"{nbytes / 2**30:,.1f} GiB"
 
 
-def check_fits(nbytes: int, what: str) -> None:
-    """Raise ``ValueError`` naming ``what`` when ``nbytes`` exceed :func:`memory_limit`."""
+def check_fits(nbytes: int, what: str, most: str | None = None) -> None:
+    """Raise ``ValueError`` naming ``what`` (and ``most``, what takes most of it) when
+    ``nbytes`` exceed :func:`memory_limit`."""
     limit = memory_limit()
     if nbytes > limit:
         raise ValueError(f"{what} would need about {gib(nbytes)} of memory, more than the "
-                         f"{gib(limit)} of this machine")
+                         f"{gib(limit)} of this machine"
+                         + (f"; most of it for {most}" if most else ""))

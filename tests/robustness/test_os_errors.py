@@ -93,3 +93,12 @@ def test_a_full_disk_is_one_line_and_the_run_resumes(writes, tmp_path, conevo, m
     code, _, err = conevo(*evolve_args("neat", 3, folder), "--resume")
     assert code == 0, err
     assert_same_run(folder, finished("neat"))
+
+
+def test_a_file_system_without_locks_is_one_line(tmp_path, conevo, monkeypatch):
+    def no_locks(fd, operation):
+        raise OSError(errno.ENOLCK, os.strerror(errno.ENOLCK))
+
+    monkeypatch.setattr("fcntl.flock", no_locks)
+    code, _, err = conevo(*evolve_args("neat", 3, tmp_path / "run"))
+    assert code == 2 and one_line(err, f"{tmp_path / 'run'}: cannot lock it"), err

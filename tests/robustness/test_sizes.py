@@ -50,18 +50,19 @@ def test_the_memory_check_names_the_step_that_cannot_fit(monkeypatch, conevo, tm
     monkeypatch.setattr("conevo.task.sizes.memory_limit", lambda: 2**30)  # a 1 GiB machine
     code, _, err = conevo(*EVOLVE, "--set", "team_trials_per_generation=100000",
                           "--set", "lifetimes=10", "--out", tmp_path / "out")
-    assert code == 2 and one_line(err, "a generation (team_trials_per_generation x lifetimes")
-    assert "more than the 1.0 GiB of this machine" in err
+    assert code == 2 and one_line(err, "most of it for a generation: team_trials_per_generation")
+    assert "this run would need about" in err and "more than the 1.0 GiB of this machine" in err
     code, _, err = conevo(*EVOLVE, "--set", "eval_lifetimes=10000", "--set", "max_robots=100",
                           "--out", tmp_path / "out")
-    assert code == 2 and one_line(err, "the random-floor control")
+    assert code == 2 and one_line(err, "most of it for the random-floor control")
     assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.parametrize("method", ["cone2", "neat"])
 def test_the_paper_protocol_needs_little_memory(method):
     cfg = resolve(load_profile("paper"), method, 3, 0)
-    assert max(run_needs(cfg, make_method(cfg).config()).values()) < 2**28  # 256 MiB
+    steps = run_needs(cfg, make_method(cfg).config())
+    assert max(sum(step.values()) for step in steps) < 2**28  # 256 MiB
 
 
 def test_placement_is_refused_only_beyond_the_documented_cover():
