@@ -8,7 +8,7 @@ its first robots. Each lifetime also carries a 64-bit noise key (see :mod:`conev
 Random placement slows down sharply as the discs fill the arena (random sequential adsorption
 jams near 55 % cover), so a scene whose discs would cover more than :data:`MAX_COVER` of the
 arena outside the zone is refused before any is drawn: 10 robots and 10 blocks of the paper
-cover 0.4 %; the limit allows about 1,100 robots of the paper's size, placed in about a second
+cover 0.4 %; the limit allows about 1,100 robots of the paper's size, placed in 1.3 s
 per lifetime.
 """
 

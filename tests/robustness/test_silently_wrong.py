@@ -10,7 +10,6 @@ import os
 import shutil
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -109,17 +108,16 @@ def a_held_folder_is_refused(tmp_path, copy_of, finished, study, conevo):
 
 def the_lock_of_a_killed_process_is_taken_over(tmp_path, copy_of, finished, study, conevo):
     folder = tmp_path / "run"
+    folder.mkdir()
     holder = subprocess.Popen([sys.executable, "-c", "import sys, time; "
                                "from conevo.experiments.folders import FolderLock; "
                                f"FolderLock({str(folder)!r}).__enter__(); print(flush=True); "
                                "time.sleep(600)"], cwd=ROOT, stdout=subprocess.PIPE)
-    folder.mkdir()
-    holder.stdout.readline()  # the lock is taken
+    assert holder.stdout.readline() == b"\n"  # the lock is taken
     code, _, err = conevo(*evolve_args("neat", 3, folder))
     assert code == 2 and f"pid {holder.pid}" in err
-    holder.kill()
+    holder.kill()  # SIGKILL: the lock file stays, with the dead holder's pid
     holder.wait()
-    time.sleep(0.1)
     resume(conevo, "neat", folder)
     assert_same_run(folder, finished("neat"))
 
