@@ -23,11 +23,13 @@ What a frame shows (``FRAME_HEIGHT`` x ``FRAME_WIDTH`` pixels, white background)
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from conevo.storage import atomic_write
 from conevo.task.environments import Environment
 from conevo.task.params import TaskParams
 
@@ -137,6 +139,17 @@ class Recorder:
         return len(self.states)
 
 
+def check_gif_path(path: str | Path) -> Path:
+    """``path`` if an animation can be written there (a ``.gif`` name that is not a folder),
+    else a ``ValueError`` naming it; called before a simulation, not after."""
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"--gif {path} is a folder: name a .gif file")
+    if path.suffix.lower() != ".gif":
+        raise ValueError(f"--gif {path}: the animation's name must end in .gif")
+    return path
+
+
 def render_gif(rec: Recorder, path: str | Path, robot_labels: list[str] | None = None,
                frames: int = 200, fps: int = 20, title: str = "") -> Path:
     """Write the recording as an animated GIF of at most ``frames`` frames."""
@@ -144,11 +157,11 @@ def render_gif(rec: Recorder, path: str | Path, robot_labels: list[str] | None =
 
     if len(rec) == 0:
         raise ValueError("nothing was recorded")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    path = check_gif_path(path)
     painter = ArenaPainter(rec.params, rec.env, robot_labels)
     steps = np.unique(np.linspace(0, len(rec) - 1, min(frames, len(rec))).astype(int))
     images = [Image.fromarray(painter.frame(rec.states[s], title)) for s in steps]
-    images[0].save(path, save_all=True, append_images=images[1:], duration=1000 // fps,
-                   loop=0, optimize=True)
-    return path
+    buf = io.BytesIO()
+    images[0].save(buf, format="GIF", save_all=True, append_images=images[1:],
+                   duration=1000 // fps, loop=0, optimize=True)
+    return atomic_write(path, buf.getvalue())
