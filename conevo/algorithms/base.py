@@ -56,14 +56,19 @@ class Candidate:
 
 @dataclass(frozen=True)
 class Candidates(Sequence):
-    """A generation: ``nets`` holds every distinct network, ``members [n, team]`` their rows."""
+    """A generation: ``nets`` holds every distinct network, ``members [n, team]`` their rows,
+    and ``groups [n]``, where the strategy has them, the group (NEAT: species id) of each
+    candidate, for evaluators that treat groups alike (NEAT C++'s pole test)."""
 
     nets: Nets
     members: np.ndarray
+    groups: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.members.ndim != 2 or (self.members.size and self.members.max() >= self.nets.size):
             raise ValueError("members must be [candidates, team] rows of nets")
+        if self.groups is not None and self.groups.shape != self.members.shape[:1]:
+            raise ValueError("groups must hold one label per candidate")
 
     def __len__(self) -> int:
         return int(self.members.shape[0])

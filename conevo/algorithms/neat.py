@@ -38,7 +38,7 @@ packs each network topology once, so that a generation costs little more than it
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
 import numpy as np
@@ -52,6 +52,7 @@ from conevo.algorithms.base import (
     rng_state,
 )
 from conevo.algorithms.neat_genome import (
+    WEIGHT_SCHEMES,
     Genome,
     Innovations,
     UniformBuffer,
@@ -63,6 +64,8 @@ from conevo.algorithms.neat_genome import (
     compatibility,
     initial_genome,
     pack,
+    reenable,
+    toggle_enable,
     unpack,
 )
 from conevo.networks import GraphNets
@@ -71,7 +74,7 @@ _PROBABILITIES = (
     "survival_threshold", "mutate_only_prob", "mate_only_prob", "interspecies_prob",
     "mate_multipoint_prob", "keep_disabled_prob", "add_node_prob", "add_link_prob",
     "add_sensor_prob", "recurrent_link_prob", "weight_mutate_prob", "weight_gene_prob",
-    "weight_replace_prob",
+    "weight_replace_prob", "toggle_enable_prob", "reenable_prob",
 )
 
 
@@ -99,6 +102,7 @@ class NEATConfig:
     dropoff_age: int = 15                 # T: generations without improvement before drop-off
     population_dropoff_age: int | None = None  # C++ delta coding (None: off; see stanley2002)
     elitism_min_size: int = 5             # J: champion copied when the species is larger
+    elitism_by: str = "members"           # J: ... has more members ("offspring": C++)
     mutate_only_prob: float = 0.25        # J/A: offspring by mutation without crossover
     mate_only_prob: float = 0.2           # J/A: crossover offspring left unmutated
     interspecies_prob: float = 0.05       # T: mate taken from another species
@@ -111,9 +115,12 @@ class NEATConfig:
     add_sensor_prob: float = 0.2          # T
     recurrent_link_prob: float = 0.05     # T: an add-link attempt looks for a recurrent link
     structural_exclusive: bool = False    # H3: mutations applied together (C++: one of them)
+    toggle_enable_prob: float = 0.0       # C++: a random gene's enabled flag flipped
+    reenable_prob: float = 0.0            # C++: the oldest disabled gene enabled
     weight_mutate_prob: float = 1.0       # H3: genomes whose weights are mutated
     weight_gene_prob: float = 0.05        # T: genes mutated in such a genome
     weight_replace_prob: float = 0.0      # H3: mutated genes replaced instead of perturbed
+    weight_scheme: str = "gene"           # H3: every gene alike ("cpp": NEAT C++'s scheme)
     weight_noise: str = "cauchy"          # H3: "cauchy" or "uniform"
     weight_power: float = 0.3             # H3: Cauchy scale (uniform: half-width)
     weight_noise_cap: float | None = 1.0  # H3: Cauchy draws resampled beyond this
@@ -147,12 +154,17 @@ class NEATConfig:
             value = getattr(self, name)
             check(_is_real(value) and value >= 0.0 and math.isfinite(value), name,
                   "must be a finite number >= 0")
-        check(self.compatibility_threshold > 0.0 and math.isfinite(self.compatibility_threshold),
+        check(_is_real(self.compatibility_threshold) and self.compatibility_threshold > 0.0
+              and math.isfinite(self.compatibility_threshold),
               "compatibility_threshold", "must be a finite number > 0")
         check(self.split_choice in ("uniform", "oldest"), "split_choice",
               "must be 'uniform' or 'oldest'")
         check(self.weight_noise in ("cauchy", "uniform"), "weight_noise",
               "must be 'cauchy' or 'uniform'")
+        check(self.weight_scheme in WEIGHT_SCHEMES, "weight_scheme",
+              "must be " + " or ".join(repr(x) for x in WEIGHT_SCHEMES))
+        check(self.elitism_by in ("members", "offspring"), "elitism_by",
+              "must be 'members' or 'offspring'")
         check(self.weight_noise == "uniform" or (_is_real(self.weight_noise_cap)
                                                  and self.weight_noise_cap > 0.0),
               "weight_noise_cap", "must be a number > 0 for Cauchy noise")
@@ -187,6 +199,31 @@ class NEATConfig:
             weight_mutate_prob=0.8, weight_gene_prob=1.0, weight_replace_prob=0.1,
             weight_noise="uniform", weight_power=2.5,  # C++ xor.ne: weight_mut_power 2.5
             weight_noise_cap=None, weight_clip=8.0,  # C++: weights capped at ±8
+        )
+
+    @classmethod
+    def stanley2002_dpv(cls, num_inputs: int = 6, num_outputs: int = 1) -> NEATConfig:
+        """Double pole balancing with velocities: :meth:`stanley2002` with the weight-mutation
+        probability 0.9 of NEAT C++'s Markovian pole-balancing parameters (the paper's text
+        says 80 %; goNEAT's copy ``pole2_markov.neat``: ``mutate_link_weights_prob 0.9``)."""
+        return replace(cls.stanley2002(num_inputs, num_outputs), weight_mutate_prob=0.9)
+
+    @classmethod
+    def stanley2002_dpnv(cls, num_inputs: int = 3, num_outputs: int = 1) -> NEATConfig:
+        """Double pole balancing without velocities: the paper's population 1,000, c3 = 3.0,
+        δt = 4.0 and add-link 0.3, the rest from NEAT C++'s ``p2nv.ne`` (as goNEAT's copy
+        ``p2nv.neat`` lists it): weight power 1.8, survival 0.4, add-node 0.01, recurrent
+        links 0.2 of the add-link attempts, toggle-enable 0.1, re-enable 0.05."""
+        return replace(
+            cls.stanley2002(num_inputs, num_outputs), pop_size=1000,
+            weight_coeff=3.0, compatibility_threshold=4.0,   # 2002 text and p2nv.ne
+            add_link_prob=0.3,                               # 2002 text and p2nv.ne
+            weight_power=1.8,                                # weight_mut_power 1.8
+            survival_threshold=0.4,                          # survival_thresh 0.4
+            add_node_prob=0.01,                              # mutate_add_node_prob 0.01
+            recurrent_link_prob=0.2,                         # recur_only_prob 0.2
+            toggle_enable_prob=0.1,                          # mutate_toggle_enable_prob 0.1
+            reenable_prob=0.05,                              # mutate_gene_reenable_prob 0.05
         )
 
 
@@ -237,7 +274,8 @@ class NEAT(Strategy):
     def ask(self) -> Candidates:
         if self._candidates is None:
             nets = self._phenotypes.nets(self._population)
-            self._candidates = Candidates(nets, np.arange(len(self._population))[:, None])
+            self._candidates = Candidates(nets, np.arange(len(self._population))[:, None],
+                                          self.species_of)
         return self._candidates
 
     def tell(self, fitness: np.ndarray) -> None:
@@ -351,14 +389,16 @@ class NEAT(Strategy):
         weights (80%, or always without add-link) or an added link (NEAT C++)."""
         cfg, pop = self.cfg, self._population
         rng = UniformBuffer(self._rng)
-        draws = rng.random(10 * int(counts.sum())).reshape(-1, 10).tolist()
+        width = 12 if cfg.toggle_enable_prob or cfg.reenable_prob else 10
+        draws = rng.random(width * int(counts.sum())).reshape(-1, width).tolist()
         children: list[Genome] = []
         plans: list[tuple] = []
         slots: list[int] = []
         for s, count in enumerate(counts.tolist()):
             m = members[s]
             pool = m[:survivors(m.shape[0], cfg.survival_threshold)]
-            if count and (delta or m.shape[0] > cfg.elitism_min_size):
+            size = count if cfg.elitism_by == "offspring" else m.shape[0]
+            if count and (delta or size > cfg.elitism_min_size):
                 children.append(pop[int(m[0])])
                 count -= 1
             for _ in range(count):
@@ -379,8 +419,9 @@ class NEAT(Strategy):
 
     def _plan(self, f: np.ndarray, members: list[np.ndarray], s: int, pool: np.ndarray,
               u: list[float]) -> tuple[int, int, int, bool, bool, tuple[str, ...]]:
-        """``(mom, dad or -1, better, average, perturb weights, structural mutations)`` of one
-        child of species ``s``, decided by its ten draws ``u``."""
+        """``(mom, dad or -1, better, average, perturb weights, other mutations)`` of one
+        child of species ``s``, decided by its draws ``u`` (ten, or twelve when the enable
+        mutations are on)."""
         cfg, pop = self.cfg, self._population
         mom = int(pool[int(u[1] * pool.shape[0])])
         dad, better, average, mutate = -1, 0, False, True
@@ -399,16 +440,19 @@ class NEAT(Strategy):
             return mom, dad, better, average, False, ()
         node, sensor, link, weights = (u[6] < cfg.add_node_prob, u[7] < cfg.add_sensor_prob,
                                        u[8] < cfg.add_link_prob, u[9] < cfg.weight_mutate_prob)
+        enable = () if len(u) == 10 else tuple(
+            op for op, on in (("toggle", u[10] < cfg.toggle_enable_prob),
+                              ("reenable", u[11] < cfg.reenable_prob)) if on)
         if cfg.structural_exclusive:  # NEAT C++: add node, else add sensor, else add link,
-            if node:                  # else weights
+            if node:                  # else weights, toggle and re-enable
                 return mom, dad, better, average, False, ("node",)
             if sensor:
                 return mom, dad, better, average, False, ("sensor",)
             if link:
                 return mom, dad, better, average, False, ("link",)
-            return mom, dad, better, average, weights, ()
+            return mom, dad, better, average, weights, enable
         ops = tuple(op for op, on in (("sensor", sensor), ("node", node), ("link", link)) if on)
-        return mom, dad, better, average, weights, ops
+        return mom, dad, better, average, weights, ops + enable
 
     def _breed(self, plans: list[tuple], rng: UniformBuffer) -> list[Genome]:
         """Crossover and weight mutation of every planned child (one :func:`breed` call)."""
@@ -417,21 +461,23 @@ class NEAT(Strategy):
         mom, dad, better, average, perturb = (np.array(col) for col in list(zip(*plans))[:5])
         sizes = np.diff(packed["start"])
         n_u = 5 * int((sizes[mom] + np.where(dad >= 0, sizes[dad], 0)).sum())
+        cpp = cfg.weight_scheme == "cpp"
+        severe = rng.random(len(plans)) < 0.5 if cpp else np.zeros(len(plans), np.bool_)
         innov, src, dst, weight, enabled, start = breed(
             packed["innov"], packed["src"], packed["dst"], packed["weight"], packed["enabled"],
             packed["start"], mom.astype(np.int64), dad.astype(np.int64),
-            better.astype(np.int64), average.astype(np.bool_), perturb.astype(np.bool_),
+            better.astype(np.int64), average.astype(np.bool_), perturb.astype(np.bool_), severe,
             cfg.keep_disabled_prob, cfg.picked_enabled, cfg.weight_gene_prob,
             cfg.weight_replace_prob, cfg.weight_noise == "cauchy", cfg.weight_power,
             np.inf if cfg.weight_noise_cap is None else cfg.weight_noise_cap,
-            np.inf if cfg.weight_clip is None else cfg.weight_clip, rng.random(n_u))
+            np.inf if cfg.weight_clip is None else cfg.weight_clip, cpp, rng.random(n_u))
         p, o = cfg.num_inputs, cfg.num_outputs
         bounds = start.tolist()
         return [Genome(p, o, innov[a:b], src[a:b], dst[a:b], weight[a:b], enabled[a:b])
                 for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
 
     def _grow(self, g: Genome, ops: tuple[str, ...], rng: UniformBuffer) -> Genome:
-        """Apply the structural mutations ``ops`` in order."""
+        """Apply the structural and enable mutations ``ops`` in order."""
         cfg, inn = self.cfg, self._innovations
         r = cfg.initial_weight_range
         for op in ops:
@@ -439,8 +485,12 @@ class NEAT(Strategy):
                 g = add_sensor(g, r, inn, rng)
             elif op == "node":
                 g = add_node(g, cfg.split_choice, inn, rng)
-            else:
+            elif op == "link":
                 g = add_link(g, cfg.recurrent_link_prob, r, inn, rng)
+            elif op == "toggle":
+                g = toggle_enable(g, rng)
+            else:
+                g = reenable(g)
         return g
 
     def _speciate(self, genomes: list[Genome]) -> None:

@@ -334,10 +334,22 @@ def crossover(a: Genome, b: Genome, fitness_a: float, fitness_b: float, average:
     return Genome(a.num_inputs, a.num_outputs, *(x[:k] for x in out))
 
 
+#: Weight-mutation schemes: ``"gene"`` treats every gene alike; ``"cpp"`` is NEAT C++'s
+#: ``Genome::mutate_link_weights`` (see :func:`mutate_weights`).
+WEIGHT_SCHEMES = ("gene", "cpp")
+
+
 @numba.njit(cache=True)
-def _perturb(w, hit, replace, noise, gene_prob, replace_prob, cauchy_noise, power, cap, clip):
-    """In place: each weight with ``hit < gene_prob`` gets a noise draw added (or, with
-    ``replace < replace_prob``, is set to it), then is clipped to ±clip.
+def _perturb(w, hit, replace, noise, gene_prob, replace_prob, cauchy_noise, power, cap, clip,
+             cpp, severe):
+    """In place: the weight mutations of one genome, then each weight clipped to ±clip.
+
+    ``cpp`` False: each weight with ``hit < gene_prob`` gets a noise draw added (or, with
+    ``replace < replace_prob``, is set to it). ``cpp`` True (NEAT C++, ``gene_prob`` its
+    ``rate``): a weight is perturbed when ``hit > g`` and replaced when ``c < hit <= g``, with
+    ``(g, c)`` = (0.3, 0.1) in a ``severe`` genome, (0.5, 0.3) for the genes after the first
+    80 % of a genome of at least 10, else (1 − rate, 1 − rate − 0.1) when ``replace > 0.5``
+    and (1 − rate, 1 − rate) otherwise.
 
     Noise from the uniforms ``noise``: U(-power, power), or Cauchy(0, power) truncated to
     ±cap by its inverse CDF (the same distribution as resampling draws beyond the cap).
@@ -346,37 +358,64 @@ def _perturb(w, hit, replace, noise, gene_prob, replace_prob, cauchy_noise, powe
     if cauchy_noise:
         lo = 0.5 + math.atan(-cap / power) / math.pi
         hi = 0.5 + math.atan(cap / power) / math.pi
-    for i in range(w.shape[0]):
-        if hit[i] < gene_prob:
-            v = lo + (hi - lo) * noise[i]
-            d = power * math.tan(math.pi * (v - 0.5)) if cauchy_noise else power * (2 * v - 1)
-            w[i] = d if replace[i] < replace_prob else w[i] + d
-            w[i] = min(max(w[i], -clip), clip)
+    n = w.shape[0]
+    for i in range(n):
+        if cpp:
+            if severe:
+                perturb_above, replace_above = 0.3, 0.1
+            elif n >= 10 and i > 0.8 * n:
+                perturb_above, replace_above = 0.5, 0.3
+            elif replace[i] > 0.5:
+                perturb_above, replace_above = 1.0 - gene_prob, 0.9 - gene_prob
+            else:
+                perturb_above, replace_above = 1.0 - gene_prob, 1.0 - gene_prob
+            if hit[i] <= replace_above:
+                continue
+            add = hit[i] > perturb_above
+        elif hit[i] < gene_prob:
+            add = replace[i] >= replace_prob
+        else:
+            continue
+        v = lo + (hi - lo) * noise[i]
+        d = power * math.tan(math.pi * (v - 0.5)) if cauchy_noise else power * (2 * v - 1)
+        w[i] = w[i] + d if add else d
+        w[i] = min(max(w[i], -clip), clip)
 
 
 def mutate_weights(g: Genome, gene_prob: float, replace_prob: float, noise: str, power: float,
-                   noise_cap: float | None, clip: float | None, rng: Random) -> Genome:
-    """Each gene with probability ``gene_prob`` gets noise added, or (``replace_prob``) is set
-    to a fresh noise draw. ``noise`` is ``"uniform"`` U(-power, power) or ``"cauchy"``
-    Cauchy(0, power) limited to ±``noise_cap``; weights are then clipped to ±``clip``.
+                   noise_cap: float | None, clip: float | None, rng: Random,
+                   scheme: str = "gene") -> Genome:
+    """The weights of ``g`` mutated, then clipped to ±``clip``.
+
+    ``scheme="gene"``: each gene with probability ``gene_prob`` gets noise added, or
+    (``replace_prob``) is set to a fresh noise draw. ``scheme="cpp"``: NEAT C++'s
+    ``mutate_link_weights`` with rate ``gene_prob``: half the genomes are "severe" (each gene
+    perturbed 70 %, replaced 20 %, kept 10 %); in the others the last 20 % of a genome of at
+    least 10 genes is perturbed 50 %, replaced 20 %, kept 30 %, and the rest perturbed with
+    probability ``rate`` (at rate 1, every gene). ``noise`` is ``"uniform"`` U(-power, power)
+    or ``"cauchy"`` Cauchy(0, power) limited to ±``noise_cap``.
     """
     n = g.size
+    cpp = scheme == "cpp"
+    severe = cpp and rng.random() < 0.5
     u = rng.random(3 * n)
     w = g.weight.copy()
     _perturb(w, u[:n], u[n:2 * n], u[2 * n:], gene_prob, replace_prob, noise == "cauchy", power,
-             np.inf if noise_cap is None else noise_cap, np.inf if clip is None else clip)
+             np.inf if noise_cap is None else noise_cap, np.inf if clip is None else clip, cpp,
+             severe)
     return Genome(g.num_inputs, g.num_outputs, g.innov, g.src, g.dst, w, g.enabled)
 
 
 @numba.njit(cache=True)
 def breed(innov, src, dst, weight, enabled, start, mom, dad, better, average, perturb,
-          keep_disabled, picked_enabled, gene_prob, replace_prob, cauchy_noise, power, cap,
-          clip, u):
+          severe, keep_disabled, picked_enabled, gene_prob, replace_prob, cauchy_noise, power,
+          cap, clip, cpp, u):
     """A generation's children from packed parents (rows ``start[g] .. start[g+1]``).
 
     Child c is the crossover of ``mom[c]`` and ``dad[c]`` (as :func:`crossover`), or a copy of
-    ``mom[c]`` when ``dad[c] < 0``; its weights are then perturbed (as :func:`mutate_weights`)
-    where ``perturb[c]``. With ``n_c`` the genes of its parents together, it reads the next
+    ``mom[c]`` when ``dad[c] < 0``; its weights are then mutated (as :func:`mutate_weights`,
+    the C++ scheme where ``cpp``, with ``severe[c]``) where ``perturb[c]``. With ``n_c`` the
+    genes of its parents together, it reads the next
     ``5 * n_c`` uniforms of ``u``: 2 per gene for crossover, then hit, replace and noise.
     Returns the packed children ``(innov, src, dst, weight, enabled, start)``.
     """
@@ -411,7 +450,7 @@ def breed(innov, src, dst, weight, enabled, start, mom, dad, better, average, pe
         if perturb[c]:
             g = end - k
             _perturb(o_w[k:end], u[r:r + g], u[r + b:r + b + g], u[r + 2 * b:r + 2 * b + g],
-                     gene_prob, replace_prob, cauchy_noise, power, cap, clip)
+                     gene_prob, replace_prob, cauchy_noise, power, cap, clip, cpp, severe[c])
         r += 3 * b
         k = end
         o_start[c + 1] = k
@@ -554,6 +593,31 @@ def add_sensor(g: Genome, weight_range: float, innovations: Innovations,
     innov = [innovations.direct(s, int(o)) for o in outputs]
     w = rng.uniform(-weight_range, weight_range, outputs.shape[0])
     return _with_genes(g, innov, np.full(outputs.shape[0], s), outputs, w)
+
+
+def toggle_enable(g: Genome, rng: Random) -> Genome:
+    """Flip the flag of one random gene (NEAT C++ ``mutate_toggle_enable``): a disabled gene
+    is enabled; an enabled one is disabled only if another enabled gene leaves its source
+    node, so that no part of the network is cut off from its inputs."""
+    k = rng.integers(g.size)
+    if g.enabled[k]:
+        others = (g.src == g.src[k]) & g.enabled
+        others[k] = False
+        if not others.any():
+            return g
+    enabled = g.enabled.copy()
+    enabled[k] = not enabled[k]
+    return Genome(g.num_inputs, g.num_outputs, g.innov, g.src, g.dst, g.weight, enabled)
+
+
+def reenable(g: Genome) -> Genome:
+    """Enable the oldest disabled gene, if any (NEAT C++ ``mutate_gene_reenable``)."""
+    off = np.flatnonzero(~g.enabled)
+    if off.size == 0:
+        return g
+    enabled = g.enabled.copy()
+    enabled[off[0]] = True
+    return Genome(g.num_inputs, g.num_outputs, g.innov, g.src, g.dst, g.weight, enabled)
 
 
 # --- packing ---------------------------------------------------------------------------------

@@ -16,7 +16,8 @@ output y in [0, 1] pushes the cart with F = (y - 0.5) * 2 * 10 N for two RK4 ste
 An episode ends when the cart leaves |x| <= 2.4 m or a pole leaves |theta| <= 0.628329 rad
 (36 degrees). Inputs are scaled: x / 4.8, theta / 0.52, velocities / 2; DPNV sees only x,
 theta1, theta2. A dense (ESP) network gets a constant 0.5 as its last input, as in Gomez's and
-Stanley's code; a graph (NEAT) network has its own bias node (1.0, ``conevo.networks.graph``).
+Stanley's code; a graph (NEAT) network's bias node holds 0.5 too, as Stanley's code loads it
+(``graph_bias``; 1.0 is the ``conevo.networks.graph`` convention).
 
 Shapes: ``starts [E, 6]`` initial states of E episodes, ``net_of [E]`` the network each
 episode runs; results ``steps [E]`` (actions after which the system was still within bounds) and
@@ -25,15 +26,15 @@ episode runs; results ``steps [E]`` (actions after which the system was still wi
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import Any
 
 import numba
 import numpy as np
 
-from conevo.algorithms.base import Candidate, Candidates, Strategy
-from conevo.algorithms.esp import ESP, ESPConfig
-from conevo.benchmarks.base import BenchmarkTask, Evaluation
+from conevo.algorithms.base import Candidate, Candidates
+from conevo.algorithms.esp import ESPConfig
+from conevo.algorithms.neat import NEATConfig
+from conevo.benchmarks.base import BenchmarkTask, Evaluation, esp_preset, neat_preset
 from conevo.networks import (
     DenseLayout,
     DenseNets,
@@ -57,6 +58,9 @@ ANGLE_LIMIT = 0.628329
 START_THETA1 = 0.07
 #: Constant last input of a dense network (Gomez's and Stanley's input[6] = .5).
 DENSE_BIAS_INPUT = 0.5
+#: Value of a graph network's bias node in the tasks' episodes: NEAT C++ loads the same .5
+#: into the bias sensor (``input[6]``, ``input[3]``) that Gomez's dense networks read.
+GRAPH_BIAS_INPUT = 0.5
 #: Steps over which the damping fitness measures the jiggle.
 JIGGLE_WINDOW = 100
 #: Start grid of the generalisation test: each of x, x_dot, theta1, theta1_dot takes these
@@ -128,10 +132,11 @@ def sense(s: np.ndarray, velocities: bool, x: np.ndarray) -> int:
 
 @numba.njit(cache=True, parallel=True)
 def run_episodes(dense, w_in, w_ctx, b_hid, w_out, b_out, d_slope,
-                 order, n_compute, in_start, in_src, in_w, n_slots, g_slope,
+                 order, n_compute, in_start, in_src, in_w, n_slots, g_slope, g_bias,
                  net_of, starts, velocities, max_steps, steps_out, jiggle_out):
     """Run every episode to failure or ``max_steps``; ``dense`` picks which network arrays
-    are used (the other set may be dummies). Episodes run in parallel and independently."""
+    are used (the other set may be dummies), ``g_bias`` is the value of a graph's bias node.
+    Episodes run in parallel and independently."""
     for e in numba.prange(net_of.shape[0]):
         row = net_of[e : e + 1]
         s = starts[e].copy()
@@ -152,7 +157,7 @@ def run_episodes(dense, w_in, w_ctx, b_hid, w_out, b_out, d_slope,
                 y = out[0, 0]
             else:
                 act[0, :k] = x[0, :k]
-                act[0, k] = 1.0
+                act[0, k] = g_bias
                 graph_forward_row(order, n_compute, in_start, in_src, in_w, g_slope, row[0],
                                   act, 0)
                 y = act[0, k + 1]
@@ -177,9 +182,12 @@ _NO_GRAPH = (np.zeros((1, 1), np.int32), np.zeros(1, np.int32), np.zeros((1, 2),
 
 
 def simulate(nets: DenseNets | GraphNets, velocities: bool, starts: np.ndarray, max_steps: int,
-             net_of: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+             net_of: np.ndarray | None = None,
+             graph_bias: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     """Episodes of networks from ``nets`` (``net_of [E]``, default one per network) from
-    ``starts [E, 6]`` (or one state for all): ``(steps [E], jiggle [E])``."""
+    ``starts [E, 6]`` (or one state for all): ``(steps [E], jiggle [E])``. A graph's bias
+    node holds ``graph_bias`` (1.0 as in :mod:`conevo.networks.graph`; the tasks below load
+    NEAT C++'s 0.5)."""
     net_of = np.arange(nets.size) if net_of is None else np.asarray(net_of)
     net_of = np.ascontiguousarray(net_of, dtype=np.int64)
     starts = np.ascontiguousarray(np.broadcast_to(starts, (len(net_of), 6)), dtype=np.float64)
@@ -200,7 +208,8 @@ def simulate(nets: DenseNets | GraphNets, velocities: bool, starts: np.ndarray, 
         raise ValueError(f"unsupported network batch {type(nets).__name__}")
     steps = np.zeros(len(net_of), np.int64)
     jiggle = np.zeros(len(net_of))
-    run_episodes(dense, *d, *g, net_of, starts, velocities, int(max_steps), steps, jiggle)
+    run_episodes(dense, *d, *g, float(graph_bias), net_of, starts, velocities, int(max_steps),
+                 steps, jiggle)
     return steps, jiggle
 
 
@@ -226,7 +235,12 @@ def damping_fitness(steps: np.ndarray, jiggle: np.ndarray, episode_steps: int) -
 
 
 class _DoublePole(BenchmarkTask):
-    """Shared parts of both tasks: network interface, generalisation test, presets."""
+    """Shared parts of both tasks: network interface, generalisation test, presets.
+
+    ``graph_bias`` is the value a graph network's bias node holds during an episode:
+    :data:`GRAPH_BIAS_INPUT` (NEAT C++ loads 0.5 into it, ``CartPole::evalNet``), or 1.0, the
+    :mod:`conevo.networks.graph` convention (``candidate.network().activate`` uses 1.0).
+    """
 
     velocities: bool = True
     num_outputs = 1
@@ -235,38 +249,32 @@ class _DoublePole(BenchmarkTask):
     #: Steps of one generalisation episode.
     generalization_steps = 1_000
 
+    def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT) -> None:
+        if not _is_real(graph_bias) or not np.isfinite(graph_bias):
+            raise ValueError(f"{self.name} task.graph_bias must be a finite number, "
+                             f"got {graph_bias!r}")
+        self.graph_bias = float(graph_bias)
+
     def _nets(self, candidates: Candidates) -> tuple[DenseNets | GraphNets, np.ndarray]:
         if candidates.team_size != 1:
             raise ValueError(f"{self.name} evaluates single networks, got teams of "
                              f"{candidates.team_size}")
         return candidates.nets, candidates.members[:, 0]
 
+    def simulate(self, nets: DenseNets | GraphNets, starts: np.ndarray, max_steps: int,
+                 net_of: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`simulate` with this task's sensors and bias."""
+        return simulate(nets, self.velocities, starts, max_steps, net_of, self.graph_bias)
+
     def generalization(self, nets: DenseNets | GraphNets, row: int) -> int:
         """Starts of the 625-state grid from which network ``row`` balances 1,000 steps."""
         starts = generalization_starts()
-        steps, _ = simulate(nets, self.velocities, starts, self.generalization_steps,
-                            np.full(len(starts), row))
+        steps, _ = self.simulate(nets, starts, self.generalization_steps,
+                                 np.full(len(starts), row))
         return int((steps == self.generalization_steps).sum())
 
     def winner_stats(self, candidate: Candidate) -> dict[str, Any]:
         return {"generalization": self.generalization(candidate.nets, int(candidate.rows[0]))}
-
-    def esp_config(self) -> ESPConfig:
-        """The ESP preset of this benchmark (Gomez & Miikkulainen 1999)."""
-        raise NotImplementedError
-
-    def neat_config(self):
-        """The NEAT preset of this benchmark (Stanley & Miikkulainen 2002)."""
-        raise NotImplementedError
-
-    def make_strategy(self, algo: str, seed: int) -> Strategy:
-        if algo == "esp":
-            return ESP(self.esp_config(), seed)
-        if algo == "neat":
-            from conevo.algorithms.neat import NEAT
-
-            return NEAT(self.neat_config(), seed)
-        raise ValueError(f"{self.name}: unknown algorithm {algo!r} (expected 'esp' or 'neat')")
 
 
 class DoublePoleVelocities(_DoublePole):
@@ -284,35 +292,49 @@ class DoublePoleVelocities(_DoublePole):
 
     def evaluate(self, candidates: Candidates) -> Evaluation:
         nets, rows = self._nets(candidates)
-        steps, _ = simulate(nets, True, standard_start(), self.long_steps, rows)
+        steps, _ = self.simulate(nets, standard_start(), self.long_steps, rows)
         solved = steps == self.long_steps
         counted = int(np.argmax(solved)) + 1 if solved.any() else len(rows)
         return Evaluation(steps.astype(np.float64), solved, counted,
                           {"best_steps": int(steps.max())})
 
-    def esp_config(self) -> ESPConfig:
+    def esp_config(self, **overrides: Any) -> ESPConfig:
         """Gomez's ESP code on 7 inputs (6 sensors and the constant 0.5): 10 feed-forward
         hidden units of 20 neurons each (a population of 200, 200 networks per generation),
         bursts after :data:`ESP_BURST_AFTER` stagnant generations."""
-        return ESPConfig.gomez(DenseLayout(7, 10, 1), subpop_size=20,
-                               burst_after=ESP_BURST_AFTER)
+        return esp_preset(DenseLayout(7, 10, 1), overrides, subpop_size=20,
+                          burst_after=ESP_BURST_AFTER)
 
-    def neat_config(self):
-        """``NEATConfig.stanley2002`` for 6 sensors and 1 output, population 150."""
-        from conevo.algorithms.neat import NEATConfig
+    def neat_config(self, **overrides: Any) -> NEATConfig:
+        """:meth:`NEATConfig.stanley2002_dpv` for 6 sensors and 1 output."""
+        return neat_preset(NEATConfig.stanley2002_dpv(num_inputs=6, num_outputs=1), overrides)
 
-        return replace(NEATConfig.stanley2002(num_inputs=6, num_outputs=1), pop_size=150)
+
+#: How DPNV picks the network that takes the success test each generation.
+CHAMPION_CHOICES = ("species", "best")
+#: How DPNV counts the evaluations of the solving generation.
+COUNT_CHOICES = ("to_winner", "generation")
 
 
 class DoublePoleNoVelocities(_DoublePole):
     """DPNV: only x, theta1 and theta2 are sensed; damping fitness over 1,000-step episodes.
 
-    Success test, run every generation on its champion (the candidate of highest fitness, first
-    on ties): balance 100,000 steps from the standard start, then balance 1,000 steps from at
-    least 200 of the 625 generalisation starts; the champion is then the only solved candidate.
-    Evaluations count every network of every generation, the solving one included; the
-    champion's long and generalisation tests are not counted (as in Stanley & Miikkulainen 2002,
-    whose evaluation counts include only the 1,000-step fitness episodes).
+    Success test, run every generation on one champion: balance 100,000 steps from the
+    standard start, then balance 1,000 steps from at least 200 of the 625 generalisation
+    starts; the champion is then the only solved candidate. Which champion (``champion``):
+
+    - ``"species"`` (NEAT C++ ``pole2_epoch``): the species are ranked by their best fitness;
+      a species is marked untested whenever its best rises above its record of the earlier
+      generations; the fittest member of the first untested species is tested and its species
+      marked tested (all tested: the best species' fittest). Candidates without groups (ESP)
+      are one group, so this is the generation's fittest;
+    - ``"best"``: the generation's fittest candidate (first on ties).
+
+    Evaluations (``count``): ``"to_winner"`` counts the solving generation's networks up to
+    and including the winner in candidate order (NEAT C++: ``pop_size · (gen − 1)`` plus the
+    winner's 0-based position, one fewer); ``"generation"`` counts the whole generation. The
+    champion's long and generalisation tests are not counted (as in Stanley & Miikkulainen
+    2002, whose evaluation counts include only the 1,000-step fitness episodes).
     """
 
     name = "dpnv"
@@ -322,35 +344,68 @@ class DoublePoleNoVelocities(_DoublePole):
     episode_steps = 1_000
     required_generalization = 200
 
+    def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, champion: str = "species",
+                 count: str = "to_winner") -> None:
+        super().__init__(graph_bias)
+        for option, value, choices in (("champion", champion, CHAMPION_CHOICES),
+                                       ("count", count, COUNT_CHOICES)):
+            if value not in choices:
+                raise ValueError(f"dpnv task.{option} must be one of "
+                                 f"{', '.join(map(repr, choices))}, got {value!r}")
+        self.champion, self.count = champion, count
+        self.start_run()
+
+    def start_run(self) -> None:
+        self._record: dict[int, float] = {}   # best fitness of each group, earlier generations
+        self._tested: set[int] = set()        # groups whose champion has been tested
+
+    def pick_champion(self, fitness: np.ndarray, groups: np.ndarray | None) -> int:
+        """The candidate that takes this generation's success test (see the class)."""
+        if self.champion == "best" or groups is None:
+            return int(np.argmax(fitness))
+        labels, first, inverse = np.unique(groups, return_index=True, return_inverse=True)
+        best = np.full(labels.shape[0], -np.inf)
+        np.maximum.at(best, inverse, fitness)
+        ranked = np.lexsort((first, -best))   # best species first, ties by first appearance
+        for k in ranked.tolist():
+            label = int(labels[k])
+            if best[k] > self._record.get(label, -np.inf):
+                self._tested.discard(label)
+            self._record[label] = max(best[k], self._record.get(label, -np.inf))
+        untested = [k for k in ranked.tolist() if int(labels[k]) not in self._tested]
+        k = untested[0] if untested else int(ranked[0])
+        self._tested.add(int(labels[k]))
+        members = np.flatnonzero(inverse == k)
+        return int(members[np.argmax(fitness[members])])
+
     def evaluate(self, candidates: Candidates) -> Evaluation:
         nets, rows = self._nets(candidates)
-        steps, jiggle = simulate(nets, False, standard_start(), self.episode_steps, rows)
+        steps, jiggle = self.simulate(nets, standard_start(), self.episode_steps, rows)
         fitness = damping_fitness(steps, jiggle, self.episode_steps)
-        champ = int(np.argmax(fitness))
-        long_steps, _ = simulate(nets, False, standard_start(), self.long_steps, rows[[champ]])
+        champ = self.pick_champion(fitness, candidates.groups)
+        long_steps, _ = self.simulate(nets, standard_start(), self.long_steps, rows[[champ]])
         generalization = None
         solved = np.zeros(len(rows), bool)
         if long_steps[0] == self.long_steps:
             generalization = self.generalization(nets, int(rows[champ]))
             solved[champ] = generalization >= self.required_generalization
-        return Evaluation(fitness, solved, len(rows),
+        counted = champ + 1 if solved[champ] and self.count == "to_winner" else len(rows)
+        return Evaluation(fitness, solved, counted,
                           {"champion": champ, "champion_steps": int(long_steps[0]),
                            "generalization": generalization})
 
-    def esp_config(self) -> ESPConfig:
+    def esp_config(self, **overrides: Any) -> ESPConfig:
         """Gomez's ESP code on 4 inputs (3 sensors and the constant 0.5): 10 hidden units with
         an Elman context, 100 neurons each (a population of 1,000, 1,000 networks per
         generation), bursts after :data:`ESP_BURST_AFTER` stagnant generations."""
-        return ESPConfig.gomez(DenseLayout(4, 10, 1, context=True), subpop_size=100,
-                               burst_after=ESP_BURST_AFTER)
+        return esp_preset(DenseLayout(4, 10, 1, context=True), overrides, subpop_size=100,
+                          burst_after=ESP_BURST_AFTER)
 
-    def neat_config(self):
-        """``NEATConfig.stanley2002`` for 3 sensors and 1 output with the DPNV changes of the
-        2002 paper (population 1,000, c3 = 3.0, compatibility threshold 4.0, add-link 0.3) and,
-        since a memoryless network cannot see velocities, the recurrent-link probability 0.2 of
-        NEAT's C++ no-velocity parameters (``recur_only_prob``, as goNEAT's copy lists them)."""
-        from conevo.algorithms.neat import NEATConfig
+    def neat_config(self, **overrides: Any) -> NEATConfig:
+        """:meth:`NEATConfig.stanley2002_dpnv` (NEAT C++'s ``p2nv.ne``) for 3 sensors and
+        1 output."""
+        return neat_preset(NEATConfig.stanley2002_dpnv(num_inputs=3, num_outputs=1), overrides)
 
-        return replace(NEATConfig.stanley2002(num_inputs=3, num_outputs=1), pop_size=1000,
-                       weight_coeff=3.0, compatibility_threshold=4.0, add_link_prob=0.3,
-                       recurrent_link_prob=0.2)
+
+def _is_real(x: Any) -> bool:
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)

@@ -11,6 +11,7 @@ counts as a failure with the whole budget. Runs of one benchmark get their seeds
 from __future__ import annotations
 
 import importlib
+import inspect
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -49,15 +50,22 @@ PUBLISHED: dict[tuple[str, str], dict[str, Any]] = {
 }
 
 
-def make_task(name: str) -> BenchmarkTask:
-    """The benchmark task registered as ``name``."""
+def make_task(name: str, options: dict[str, Any] | None = None) -> BenchmarkTask:
+    """The benchmark task registered as ``name``, built with ``options`` (its keywords)."""
     if name not in TASKS:
         raise ValueError(f"unknown benchmark {name!r} (expected one of {', '.join(TASKS)})")
-    module, cls = TASKS[name].split(":")
+    module, cls_name = TASKS[name].split(":")
     try:
-        return getattr(importlib.import_module(module), cls)()
+        cls = getattr(importlib.import_module(module), cls_name)
     except (ImportError, AttributeError) as exc:
         raise ValueError(f"benchmark {name!r} is not available: {exc}") from exc
+    options = options or {}
+    known = set(inspect.signature(cls).parameters)
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise ValueError(f"unknown {name} task option {unknown[0]!r}"
+                         + (f" (options: {', '.join(sorted(known))})" if known else ""))
+    return cls(**options)
 
 
 @dataclass
@@ -74,10 +82,12 @@ class RunResult:
     winner: dict[str, Any] = field(default_factory=dict)
 
 
-def run_once(task: BenchmarkTask, algo: str, seed: int) -> RunResult:
-    """One run of ``algo`` on ``task`` from ``seed``."""
+def run_once(task: BenchmarkTask, algo: str, seed: int,
+             overrides: dict[str, Any] | None = None) -> RunResult:
+    """One run of ``algo`` on ``task`` from ``seed`` (``overrides``: fields of its preset)."""
     start = time.perf_counter()
-    strategy = task.make_strategy(algo, seed)
+    strategy = task.make_strategy(algo, seed, overrides)
+    task.start_run()
     evaluations = generations = 0
     while evaluations < task.max_evaluations:
         candidates = strategy.ask()
@@ -110,27 +120,37 @@ def run_seeds(seed: int, runs: int) -> list[int]:
 
 
 def benchmark(task_name: str, algo: str, runs: int, seed: int = 0,
-              progress: Callable[[RunResult], None] | None = None) -> dict[str, Any]:
-    """``runs`` runs of ``algo`` on ``task_name``, aggregated (the CLI's JSON)."""
+              progress: Callable[[RunResult], None] | None = None,
+              overrides: dict[str, Any] | None = None,
+              task_options: dict[str, Any] | None = None) -> dict[str, Any]:
+    """``runs`` runs of ``algo`` on ``task_name``, aggregated (the CLI's JSON).
+
+    ``overrides`` change fields of the algorithm's preset, ``task_options`` the task's
+    options; both are recorded in the result."""
     if algo not in ALGOS:
         raise ValueError(f"unknown algorithm {algo!r} (expected one of {', '.join(ALGOS)})")
     if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
         raise ValueError(f"runs must be a positive integer, got {runs!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    task = make_task(task_name)
-    _warm_up(task, algo)
+    task = make_task(task_name, task_options)
+    _warm_up(task, algo, overrides)
     results = []
     for s in run_seeds(seed, runs):
-        results.append(run_once(task, algo, s))
+        results.append(run_once(task, algo, s, overrides))
         if progress is not None:
             progress(results[-1])
-    return summarize(task, algo, seed, results)
+    out = summarize(task, algo, seed, results)
+    out["overrides"] = dict(overrides or {})
+    out["task_options"] = dict(task_options or {})
+    return out
 
 
-def _warm_up(task: BenchmarkTask, algo: str) -> None:
-    """One untimed generation, so that loading compiled code is not charged to run 1."""
-    strategy = task.make_strategy(algo, 0)
+def _warm_up(task: BenchmarkTask, algo: str, overrides: dict[str, Any] | None) -> None:
+    """One untimed generation, so that loading compiled code is not charged to run 1; it
+    also checks the overrides before the first run."""
+    strategy = task.make_strategy(algo, 0, overrides)
+    task.start_run()
     strategy.tell(task.evaluate(strategy.ask()).fitness)
 
 

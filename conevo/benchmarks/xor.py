@@ -14,11 +14,15 @@ and output biases.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numba
 import numpy as np
 
-from conevo.algorithms.base import Candidates, Strategy
-from conevo.benchmarks.base import BenchmarkTask, Evaluation
+from conevo.algorithms.base import Candidates
+from conevo.algorithms.esp import ESPConfig
+from conevo.algorithms.neat import NEATConfig
+from conevo.benchmarks.base import BenchmarkTask, Evaluation, esp_preset, neat_preset
 from conevo.networks import DenseLayout, DenseNets, GraphNets, dense_forward, graph_forward
 
 INPUTS = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]])
@@ -110,15 +114,12 @@ class XOR(BenchmarkTask):
         rows = candidates.members[:, 0]
         return Evaluation(fitness[rows], solved[rows], len(candidates))
 
-    def make_strategy(self, algo: str, seed: int) -> Strategy:
-        if algo == "neat":
-            from conevo.algorithms.neat import NEAT, NEATConfig
+    def neat_config(self, **overrides: Any) -> NEATConfig:
+        """:meth:`NEATConfig.stanley2002` (population 150)."""
+        return neat_preset(NEATConfig.stanley2002(self.num_inputs, self.num_outputs), overrides)
 
-            return NEAT(NEATConfig.stanley2002(self.num_inputs, self.num_outputs), seed)
-        if algo == "esp":
-            from conevo.algorithms.esp import ESP, ESPConfig
-
-            layout = DenseLayout(self.num_inputs, 2, self.num_outputs, hidden_bias=True,
-                                 output_bias=True)
-            return ESP(ESPConfig.gomez(layout), seed)
-        raise ValueError(f"unknown algorithm {algo!r} for xor (expected 'neat' or 'esp')")
+    def esp_config(self, **overrides: Any) -> ESPConfig:
+        """Gomez's ESP code on a 2-2-1 network with hidden and output biases."""
+        layout = DenseLayout(self.num_inputs, 2, self.num_outputs, hidden_bias=True,
+                             output_bias=True)
+        return esp_preset(layout, overrides)

@@ -8,6 +8,7 @@ import sys
 from typing import Any
 
 from conevo.benchmarks.runner import ALGOS, DEFAULT_RUNS, TASKS, RunResult, benchmark
+from conevo.cli.options import parse_assignments
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -22,7 +23,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         + ", ".join(f"{k} {v}" for k, v in DEFAULT_RUNS.items()) + ")")
     p.add_argument("--seed", type=int, default=0, help="base seed of the runs (default: 0)")
     p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="change the preset: neat.FIELD or esp.FIELD (a field of the "
+                        "algorithm's configuration), task.OPTION (dpv, dpnv: graph_bias; "
+                        "dpnv: champion, count); repeatable")
     p.set_defaults(func=run)
+
+
+def split_sets(items: list[str] | None, algo: str) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``--set`` values as (overrides of ``algo``'s preset, task options)."""
+    overrides: dict[str, Any] = {}
+    options: dict[str, Any] = {}
+    for key, value in parse_assignments(items).items():
+        section, _, name = key.partition(".")
+        if section == "task" and name:
+            options[name] = value
+        elif section == algo and name:
+            overrides[name] = value
+        elif section in ALGOS and name:
+            raise ValueError(f"--set {key}: {section} options need --algo {section}")
+        else:
+            raise ValueError(f"--set {key}: expected neat.FIELD, esp.FIELD or task.OPTION")
+    return overrides, options
 
 
 def run(args: argparse.Namespace) -> int:
@@ -31,6 +53,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--runs must be at least 1, got {runs}")
     if args.seed < 0:
         raise ValueError(f"--seed must be a non-negative integer, got {args.seed}")
+    overrides, options = split_sets(args.set, args.algo)
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
@@ -46,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
             solved += result.solved
             bar.update(job, advance=1, description=f"{args.task} {args.algo}: {solved} solved")
 
-        result = benchmark(args.task, args.algo, runs, args.seed, progress=advance)
+        result = benchmark(args.task, args.algo, runs, args.seed, progress=advance,
+                           overrides=overrides, task_options=options)
     if args.json:
         sys.stdout.write(json.dumps(result, indent=2) + "\n")
     else:
@@ -61,6 +85,10 @@ def table(result: dict[str, Any]):
     published = result.get("published") or {}
     t = Table(title=f"{result['task']} · {result['algo']} · {result['runs']} runs · "
                     f"seed {result['seed']} · budget {result['budget']:,} evaluations")
+    changed = {**{f"{result['algo']}.{k}": v for k, v in result.get("overrides", {}).items()},
+               **{f"task.{k}": v for k, v in result.get("task_options", {}).items()}}
+    if changed:
+        t.caption = "preset changed: " + ", ".join(f"{k}={v}" for k, v in changed.items())
     t.add_column("figure")
     t.add_column("measured", justify="right")
     t.add_column(published.get("source", "published"), justify="right")

@@ -32,7 +32,9 @@ from conevo.algorithms.neat_genome import (
     mutate_weights,
     open_links,
     pack,
+    reenable,
     split_candidate,
+    toggle_enable,
 )
 from conevo.networks import GraphNets
 
@@ -69,13 +71,25 @@ def test_presets_carry_their_sources_values():
     assert s.target_species is None and s.initial_sensors is None and s.structural_exclusive
     assert (s.weight_mutate_prob, s.weight_replace_prob, s.keep_disabled_prob) == (0.8, 0.1, 0.75)
     assert s.picked_enabled and not paper.picked_enabled and s.split_choice == "oldest"
+    assert (s.weight_scheme, s.elitism_by, s.toggle_enable_prob) == ("gene", "members", 0.0)
+    assert NEATConfig.stanley2002_dpv() == replace(NEATConfig.stanley2002(6, 1),
+                                                   weight_mutate_prob=0.9)
+    nv = NEATConfig.stanley2002_dpnv()   # p2nv.ne
+    assert (nv.num_inputs, nv.pop_size, nv.weight_coeff, nv.compatibility_threshold) == \
+        (3, 1000, 3.0, 4.0)
+    assert (nv.weight_power, nv.survival_threshold, nv.add_node_prob, nv.add_link_prob) == \
+        (1.8, 0.4, 0.01, 0.3)
+    assert (nv.recurrent_link_prob, nv.toggle_enable_prob, nv.reenable_prob) == (0.2, 0.1, 0.05)
+    assert (nv.weight_mutate_prob, nv.mutate_only_prob, nv.mate_only_prob) == (0.8, 0.25, 0.2)
 
 
 @pytest.mark.parametrize("field, value", [
     ("pop_size", 1), ("pop_size", 2.5), ("add_node_prob", 1.5), ("survival_threshold", -0.1),
     ("weight_noise", "gaussian"), ("initial_sensors", 30), ("compatibility_threshold", 0.0),
     ("target_species", 0), ("split_choice", "random"), ("weight_clip", -1.0),
-    ("structural_exclusive", 1), ("num_inputs", True),
+    ("structural_exclusive", 1), ("num_inputs", True), ("toggle_enable_prob", -0.1),
+    ("reenable_prob", 2.0), ("weight_scheme", "severe"), ("elitism_by", "size"),
+    ("compatibility_threshold", "4"), ("weight_power", "abc"),
 ])
 def test_config_rejects_bad_values_naming_the_field(field, value):
     with pytest.raises(ValueError, match=field):
@@ -245,6 +259,77 @@ def test_weight_mutation_rates_noise_and_clip():
     assert np.abs(w).max() == 8.0
 
 
+def test_cpp_weight_scheme_perturbs_replaces_or_keeps_by_band():
+    rng = np.random.default_rng(1)
+    big = genome([(i, 0, 3, 100.0, True) for i in range(1000)])
+    severe, fractions, tails = 0, [], []
+    for _ in range(300):
+        w = mutate_weights(big, 1.0, 0.0, "uniform", 1.0, None, None, rng, scheme="cpp").weight
+        kept, replaced = w == 100.0, np.abs(w) <= 1.0   # a perturbation stays within 99..101
+        if kept[:801].mean() > 0.05:                     # a severe genome: 70 / 20 / 10
+            severe += 1
+            fractions.append((kept.mean(), replaced.mean()))
+        else:       # the first 80 % all perturbed, the genes after it 50 / 20 / 30
+            assert not kept[:801].any() and not replaced[:801].any()
+            tails.append((kept[801:].mean(), replaced[801:].mean()))
+    assert 0.4 < severe / 300 < 0.6
+    assert np.mean(fractions, axis=0) == pytest.approx([0.1, 0.2], abs=0.01)
+    assert np.mean(tails, axis=0) == pytest.approx([0.3, 0.2], abs=0.01)
+    small = genome([(i, 0, 3, 100.0, True) for i in range(9)])   # no tail under 10 genes
+    runs = [mutate_weights(small, 1.0, 0.0, "uniform", 1.0, None, None, rng,
+                           scheme="cpp").weight for _ in range(400)]
+    untouched = np.mean([(w == 100.0).any() for w in runs])
+    assert untouched == pytest.approx(0.5 * (1 - 0.9 ** 9), abs=0.06)
+
+
+def test_toggle_enable_never_cuts_a_source_off_and_reenable_takes_the_oldest():
+    g = genome([(0, 0, 3, 1.0, True), (1, 1, 3, 1.0, True), (2, 0, 4, 1.0, True),
+                (3, 4, 3, 1.0, False)])
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        t = toggle_enable(g, rng)
+        flipped = np.flatnonzero(t.enabled != g.enabled)
+        assert flipped.size <= 1
+        if flipped.size:
+            k = int(flipped[0])
+            assert k in (0, 2, 3)       # gene 1 is the only link out of sensor 1
+        assert t.enabled[1]
+    assert reenable(g).enabled.all()
+    off = genome([(0, 0, 3, 1.0, False), (5, 1, 3, 1.0, False)])
+    assert reenable(off).enabled.tolist() == [True, False]
+    assert reenable(reenable(off)).enabled.all()
+    full = genome([(0, 0, 3, 1.0, True)])
+    assert reenable(full) is full
+
+
+def test_enable_mutations_reach_the_children():
+    cfg = replace(NEATConfig.stanley2002(2, 2), pop_size=40, mutate_only_prob=1.0,
+                  weight_mutate_prob=0.0, add_node_prob=0.0, add_link_prob=0.0,
+                  toggle_enable_prob=1.0, elitism_min_size=100, population_dropoff_age=None)
+    s = NEAT(cfg, seed=4)
+    s.tell(np.ones(40))
+    # every source feeds both outputs, so each child has exactly one gene switched off
+    assert all(int((~g.enabled).sum()) == 1 for g in s.population)
+    s = NEAT(replace(cfg, toggle_enable_prob=0.0, reenable_prob=1.0), seed=4)
+    s.tell(np.ones(40))
+    assert all(g.enabled.all() for g in s.population)
+
+
+def test_elitism_by_offspring_copies_the_champion_of_a_small_prolific_species():
+    cfg = replace(NEATConfig.stanley2002(2, 1), pop_size=40, compatibility_threshold=0.2)
+    probe = NEAT(cfg, seed=1)
+    sizes = np.bincount(probe.species_of)
+    small = int(np.flatnonzero((sizes >= 1) & (sizes <= 5))[0])
+    members = np.flatnonzero(probe.species_of == small)
+    f = np.ones(40)
+    f[members] = 100.0 + np.arange(members.size)   # the small species earns most offspring
+    for by, copied in (("members", False), ("offspring", True)):
+        s = NEAT(replace(cfg, elitism_by=by), seed=1)
+        champ = s.population[int(members[-1])]
+        s.tell(f)
+        assert any(g is champ for g in s.population) is copied
+
+
 # --- speciation and reproduction ---------------------------------------------------------------
 
 def test_speciate_joins_the_first_close_representative_or_founds_a_species():
@@ -298,6 +383,14 @@ def test_survival_threshold_keeps_at_least_one_parent():
 
 
 # --- the strategy -----------------------------------------------------------------------------
+
+def test_candidates_carry_the_species_of_each_genome():
+    s = NEAT(replace(NEATConfig.stanley2002(2, 1), pop_size=60, compatibility_threshold=0.5),
+             seed=2)
+    s.tell(np.random.default_rng(0).random(60))
+    assert s.species_count > 1
+    assert np.array_equal(s.ask().groups, s.species_of)
+
 
 def test_ask_returns_the_population_as_one_graph_batch():
     cfg = NEATConfig.stanley2002(2, 1)

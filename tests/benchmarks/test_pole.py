@@ -1,12 +1,14 @@
 """Double pole balancing: physics against the equations by hand, bounds, fitness, evaluation."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from conevo.algorithms.base import Candidates
 from conevo.algorithms.esp import ESP
+from conevo.algorithms.neat import NEAT, NEATConfig
 from conevo.benchmarks.pole import (
     DoublePoleNoVelocities,
     DoublePoleVelocities,
@@ -160,6 +162,56 @@ def test_dpv_counts_evaluations_up_to_the_first_solver():
     assert not unsolved.solved.any() and unsolved.evaluations == 3
 
 
+def test_graph_bias_scales_what_the_bias_node_feeds():
+    half = GraphNets.from_specs([GraphSpec(6, 1, ((6, 7, 0.8),))])
+    whole = GraphNets.from_specs([GraphSpec(6, 1, ((6, 7, 0.4),))])
+    a = simulate(half, True, standard_start(), 1000, graph_bias=0.5)
+    b = simulate(whole, True, standard_start(), 1000)
+    assert a[0][0] == b[0][0] and a[1][0] == b[1][0]
+    assert simulate(half, True, standard_start(), 1000)[0][0] != a[0][0]
+    assert DoublePoleVelocities().graph_bias == 0.5
+    assert DoublePoleVelocities(graph_bias=1.0).graph_bias == 1.0
+    with pytest.raises(ValueError, match="graph_bias"):
+        DoublePoleNoVelocities(graph_bias="half")
+
+
+def test_dpnv_tests_each_species_champion_in_turn_as_neat_cpp():
+    task = DoublePoleNoVelocities()
+    groups = np.array([7, 7, 3, 3, 5])
+    f = np.array([0.2, 0.6, 0.5, 0.1, 0.3])
+    # species ranked by their best: 7 (0.6), 3 (0.5), 5 (0.3); all untested at first
+    assert task.pick_champion(f, groups) == 1
+    assert task.pick_champion(f, groups) == 2      # 7 tested and not improved: next species
+    assert task.pick_champion(f, groups) == 4
+    assert task.pick_champion(f, groups) == 1      # all tested: the best species again
+    rose = f.copy()
+    rose[4] = 0.35                                 # species 5 beats its record: untested
+    assert task.pick_champion(rose, groups) == 4
+    task.start_run()                               # a new run forgets the records
+    assert task.pick_champion(f, groups) == 1
+    assert task.pick_champion(f, None) == 1        # without groups: the fittest
+    best = DoublePoleNoVelocities(champion="best")
+    assert [best.pick_champion(f, groups) for _ in range(3)] == [1, 1, 1]
+    for option, value in (("champion", "worst"), ("count", "all")):
+        with pytest.raises(ValueError, match=f"task.{option}"):
+            DoublePoleNoVelocities(**{option: value})
+
+
+def test_dpnv_counts_up_to_the_winner_or_the_whole_generation():
+    class Solves(DoublePoleNoVelocities):
+        """Every network balances every episode; network 2 damps best."""
+
+        def simulate(self, nets, starts, max_steps, net_of):
+            return np.full(len(net_of), max_steps), np.array([5.0, 4, 1, 3, 2])[net_of]
+
+    nets = GraphNets.from_specs([GraphSpec(3, 1, ())] * 5)
+    cands = Candidates(nets, np.arange(5)[:, None], np.array([0, 0, 1, 1, 1]))
+    ev = Solves().evaluate(cands)
+    assert ev.solved.tolist() == [False, False, True, False, False]
+    assert ev.info["champion"] == 2 and ev.evaluations == 3
+    assert Solves(count="generation").evaluate(cands).evaluations == 5
+
+
 def test_dpnv_checks_the_champion_and_counts_the_whole_generation():
     task = DoublePoleNoVelocities()
     layout = task.esp_config().layout
@@ -172,15 +224,27 @@ def test_dpnv_checks_the_champion_and_counts_the_whole_generation():
     assert (ev.fitness > 0).all() and (ev.fitness <= 1.1).all()
 
 
-def test_make_strategy_gives_the_esp_presets():
+def test_make_strategy_gives_the_presets_with_overrides():
     dpv, dpnv = DoublePoleVelocities(), DoublePoleNoVelocities()
     esp = dpv.make_strategy("esp", 0)
     assert isinstance(esp, ESP) and esp.config.layout.n_inputs == 7
     assert len(esp.ask()) == esp.config.trials_per_generation
     cfg = dpnv.esp_config()
     assert cfg.layout.context and cfg.layout.n_inputs == 4
+    bigger = dpv.esp_config(subpop_size=40, mutation_rate=0.2)
+    assert (bigger.trials_per_generation, bigger.breeding.mutation_rate) == (400, 0.2)
+    assert dpv.neat_config() == NEATConfig.stanley2002_dpv(6, 1)
+    assert dpnv.neat_config(weight_power=2.5) == replace(NEATConfig.stanley2002_dpnv(3, 1),
+                                                         weight_power=2.5)
+    assert isinstance(dpnv.make_strategy("neat", 0, {"pop_size": 50}), NEAT)
     with pytest.raises(ValueError, match="unknown algorithm"):
         dpv.make_strategy("cmaes", 0)
+    with pytest.raises(ValueError, match="unknown neat option 'size'"):
+        dpv.neat_config(size=3)
+    with pytest.raises(ValueError, match="unknown esp option 'hidden'"):
+        dpv.esp_config(hidden=3)
+    with pytest.raises(ValueError, match="pop_size"):
+        dpv.make_strategy("neat", 0, {"pop_size": 0})
 
 
 def test_teams_are_refused():

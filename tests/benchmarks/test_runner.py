@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from conevo.algorithms.neat import NEAT, NEATConfig
+from conevo.algorithms.neat import NEATConfig
 from conevo.benchmarks.base import BenchmarkTask, Evaluation
 from conevo.benchmarks.runner import (
     PUBLISHED,
@@ -37,8 +37,8 @@ class Impossible(BenchmarkTask):
         n = len(candidates)
         return Evaluation(np.zeros(n), np.zeros(n, bool), n)
 
-    def make_strategy(self, algo, seed):
-        return NEAT(replace(NEATConfig.stanley2002(2, 1), pop_size=30), seed)
+    def neat_config(self, **overrides):
+        return replace(NEATConfig.stanley2002(2, 1), pop_size=30, **overrides)
 
 
 def test_run_seeds_are_derived_and_stable_under_more_runs():

@@ -1,0 +1,23 @@
+"""``conevo evolve`` and ``conevo study``: a bad NEAT or CONE-2 (ESP operator) option is one
+line naming it, exit code 2, before any run starts."""
+
+import pytest
+
+
+@pytest.mark.parametrize("item, culprit", [
+    ("neat.add_node_prob=-0.5", "add_node_prob"),
+    ("neat.toggle_enable_prob=often", "toggle_enable_prob"),
+    ("neat.weight_scheme=severe", "weight_scheme"),
+    ("neat.pop_size=0", "pop_size"),
+    ("cone2.mutation_rate=-0.1", "mutation_rate"),
+    ("cone2.subpop_size=0", "subpop_size"),
+])
+def test_bad_algorithm_options_are_one_line_with_exit_code_2(conevo, tmp_path, item, culprit):
+    method = item.split(".")[0]
+    for argv in (["evolve", "--method", method, "--env", "1", "--out", tmp_path / "run"],
+                 ["study", "--methods", method, "--envs", "1", "--runs", "1",
+                  "--out", tmp_path / "study"]):
+        code, out, err = conevo(*argv, "--profile", "smoke", "--set", item)
+        assert code == 2, err
+        assert len(err.strip().splitlines()) == 1 and culprit in err
+    assert not (tmp_path / "run").exists() or not any((tmp_path / "run").iterdir())
