@@ -41,6 +41,7 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 from typing import Any
 
+import numba
 import numpy as np
 
 from conevo.algorithms.base import (
@@ -264,7 +265,7 @@ class NEAT(Strategy):
         self._species: list[Species] = []
         self._species_of = np.zeros(0, np.int64)
         self._packed: dict[str, np.ndarray] | None = None  # pack(population), once made
-        self._population = [self._initial_genome() for _ in range(cfg.pop_size)]
+        self._population = self._initial_population()
         self._speciate(self._population)
         self._phenotypes = PhenotypeCache(cfg.num_inputs, cfg.num_outputs, cfg.slope)
         self._candidates: Candidates | None = None
@@ -273,7 +274,7 @@ class NEAT(Strategy):
 
     def ask(self) -> Candidates:
         if self._candidates is None:
-            nets = self._phenotypes.nets(self._population)
+            nets = self._phenotypes.nets(self._population, self._packed)
             self._candidates = Candidates(nets, np.arange(len(self._population))[:, None],
                                           self.species_of)
         return self._candidates
@@ -333,14 +334,19 @@ class NEAT(Strategy):
 
     # --- one generation ----------------------------------------------------------------------
 
-    def _initial_genome(self) -> Genome:
-        cfg = self.cfg
-        if cfg.initial_sensors is None:
-            sensors = np.arange(cfg.num_inputs)
-        else:
-            sensors = self._rng.choice(cfg.num_inputs, cfg.initial_sensors, replace=False)
-        return initial_genome(cfg.num_inputs, cfg.num_outputs, sensors,
-                              cfg.initial_weight_range, self._rng)
+    def _initial_population(self) -> list[Genome]:
+        """``pop_size`` initial genomes, each drawing its sensors (if not all) and then its
+        weights. With every sensor the genomes differ only in their weights, drawn as one
+        block (the same stream) and laid over the first genome's genes."""
+        cfg, rng = self.cfg, self._rng
+        p, o, r = cfg.num_inputs, cfg.num_outputs, cfg.initial_weight_range
+        if cfg.initial_sensors is not None:
+            return [initial_genome(p, o, rng.choice(p, cfg.initial_sensors, replace=False), r,
+                                   rng) for _ in range(cfg.pop_size)]
+        first = initial_genome(p, o, np.arange(p), r, rng)
+        weights = rng.uniform(-r, r, (cfg.pop_size - 1, first.size))
+        return [first] + [Genome(p, o, first.innov, first.src, first.dst, w, first.enabled)
+                          for w in weights]
 
     def _rank_members(self, f: np.ndarray) -> list[np.ndarray]:
         """Members of each species, fittest first; updates champions and improvement records."""
@@ -386,83 +392,100 @@ class NEAT(Strategy):
         """The next generation: each species' elite, then its planned offspring, bred in one
         compiled call (crossover, weights) and then grown (structural mutations). In a
         delta-coding generation the offspring are the champion and copies of it with mutated
-        weights (80%, or always without add-link) or an added link (NEAT C++)."""
+        weights (80%, or always without add-link) or an added link (NEAT C++).
+
+        Child ``k`` of the generation (in species order, each species' elite first) is
+        decided by row ``k`` of one block of uniforms (an elite's row goes unused)."""
         cfg, pop = self.cfg, self._population
         rng = UniformBuffer(self._rng)
         width = 12 if cfg.toggle_enable_prob or cfg.reenable_prob else 10
-        draws = rng.random(width * int(counts.sum())).reshape(-1, width).tolist()
-        children: list[Genome] = []
-        plans: list[tuple] = []
-        slots: list[int] = []
-        for s, count in enumerate(counts.tolist()):
-            m = members[s]
-            pool = m[:survivors(m.shape[0], cfg.survival_threshold)]
-            size = count if cfg.elitism_by == "offspring" else m.shape[0]
-            if count and (delta or size > cfg.elitism_min_size):
-                children.append(pop[int(m[0])])
-                count -= 1
-            for _ in range(count):
-                u = draws[len(children)]
-                slots.append(len(children))
-                if delta:
-                    clone_weights = u[9] < 0.8 or cfg.add_link_prob == 0.0
-                    plans.append((int(m[0]), -1, 0, False, clone_weights,
-                                  () if clone_weights else ("link",)))
-                else:
-                    plans.append(self._plan(f, members, s, pool, u))
-                children.append(pop[0])  # placeholder, bred below
-        if plans:
-            bred = self._breed(plans, rng)
-            for slot, plan, g in zip(slots, plans, bred, strict=True):
-                children[slot] = self._grow(g, plan[5], rng)
+        total = int(counts.sum())
+        u = rng.random(width * total).reshape(-1, width)
+        sizes = np.array([m.shape[0] for m in members], np.int64)
+        champions = np.array([int(m[0]) for m in members], np.int64)
+        ranked = counts if cfg.elitism_by == "offspring" else sizes
+        elite = (counts > 0) & (delta | (ranked > cfg.elitism_min_size))
+        first = np.cumsum(counts) - counts            # each species' first child
+        children: list[Genome] = [pop[0]] * total     # placeholders, filled below
+        for s in np.flatnonzero(elite).tolist():
+            children[int(first[s])] = pop[int(champions[s])]
+        bred = counts - elite
+        species = np.repeat(np.arange(len(members)), bred)
+        slots = np.repeat(first + elite, bred) + (np.arange(species.shape[0])
+                                                  - np.repeat(np.cumsum(bred) - bred, bred))
+        if not slots.size:
+            return children
+        rows = u[slots]
+        if delta:
+            perturb = (rows[:, 9] < 0.8) | (cfg.add_link_prob == 0.0)
+            plan = (champions[species], np.full(slots.shape[0], -1, np.int64),
+                    np.zeros(slots.shape[0], np.int64), np.zeros(slots.shape[0], np.bool_),
+                    perturb, [() if p else ("link",) for p in perturb.tolist()])
+        else:
+            plan = self._plan(f, members, sizes, champions, species, rows)
+        for slot, ops, g in zip(slots.tolist(), plan[5], self._breed(*plan[:5], rng),
+                                strict=True):
+            children[slot] = self._grow(g, ops, rng) if ops else g
         return children
 
-    def _plan(self, f: np.ndarray, members: list[np.ndarray], s: int, pool: np.ndarray,
-              u: list[float]) -> tuple[int, int, int, bool, bool, tuple[str, ...]]:
-        """``(mom, dad or -1, better, average, perturb weights, other mutations)`` of one
-        child of species ``s``, decided by its draws ``u`` (ten, or twelve when the enable
-        mutations are on)."""
+    def _plan(self, f: np.ndarray, members: list[np.ndarray], sizes: np.ndarray,
+              champions: np.ndarray, species: np.ndarray, u: np.ndarray) -> tuple:
+        """``(mom, dad or -1, better, average, perturb weights, other mutations)`` of the
+        children of species ``species [n]``, decided by their rows of uniforms ``u [n, 10]``
+        (12 with the enable mutations): mutation only (``u0``), else a mate from another
+        species (``u2``, its champion) or the pool (``u3``); mom from the pool (``u1``); weights
+        averaged (``u4``); left unmutated (``u5``); add node, sensor, link, weights (``u6`` ..
+        ``u9``); toggle, re-enable (``u10``, ``u11``)."""
         cfg, pop = self.cfg, self._population
-        mom = int(pool[int(u[1] * pool.shape[0])])
-        dad, better, average, mutate = -1, 0, False, True
-        if not (u[0] < cfg.mutate_only_prob or pool.shape[0] == 1):
-            if u[2] < cfg.interspecies_prob and len(members) > 1:
-                other = int(u[3] * (len(members) - 1))
-                dad = int(members[other + (other >= s)][0])
-            else:
-                dad = int(pool[int(u[3] * pool.shape[0])])
-            better = 1 if f[mom] > f[dad] else (-1 if f[dad] > f[mom] else 0)
-            average = u[4] >= cfg.mate_multipoint_prob
-            mutate = (u[5] >= cfg.mate_only_prob or mom == dad
-                      or compatibility(pop[mom], pop[dad], cfg.excess_coeff, cfg.disjoint_coeff,
-                                       cfg.weight_coeff) == 0.0)
-        if not mutate:
-            return mom, dad, better, average, False, ()
-        node, sensor, link, weights = (u[6] < cfg.add_node_prob, u[7] < cfg.add_sensor_prob,
-                                       u[8] < cfg.add_link_prob, u[9] < cfg.weight_mutate_prob)
-        enable = () if len(u) == 10 else tuple(
-            op for op, on in (("toggle", u[10] < cfg.toggle_enable_prob),
-                              ("reenable", u[11] < cfg.reenable_prob)) if on)
+        n_pool = np.minimum(sizes, np.floor(cfg.survival_threshold * sizes).astype(np.int64) + 1)
+        pools = np.concatenate([m[:k] for m, k in zip(members, n_pool.tolist(), strict=True)])
+        pool_start = np.cumsum(n_pool) - n_pool
+        pool, start = n_pool[species], pool_start[species]
+        mom = pools[start + (u[:, 1] * pool).astype(np.int64)]
+        cross = ~((u[:, 0] < cfg.mutate_only_prob) | (pool == 1))
+        other = (u[:, 3] * (len(members) - 1)).astype(np.int64)
+        outside = champions[other + (other >= species)] if len(members) > 1 else mom
+        inside = pools[start + (u[:, 3] * pool).astype(np.int64)]
+        away = (u[:, 2] < cfg.interspecies_prob) & (len(members) > 1)
+        dad = np.where(cross, np.where(away, outside, inside), -1)
+        mate = np.where(cross, dad, mom)
+        better = np.where(cross, np.sign(f[mom] - f[mate]).astype(np.int64), 0)
+        average = cross & (u[:, 4] >= cfg.mate_multipoint_prob)
+        mutate = ~cross | (u[:, 5] >= cfg.mate_only_prob) | (mom == dad)
+        for k in np.flatnonzero(~mutate).tolist():   # identical parents always mutate (C++)
+            mutate[k] = compatibility(pop[mom[k]], pop[dad[k]], cfg.excess_coeff,
+                                      cfg.disjoint_coeff, cfg.weight_coeff) == 0.0
+        names = ["node", "sensor", "link", "toggle", "reenable"]
+        probs = [cfg.add_node_prob, cfg.add_sensor_prob, cfg.add_link_prob,
+                 cfg.toggle_enable_prob, cfg.reenable_prob]
+        hit = {op: mutate & (u[:, col] < p) for op, col, p in zip(
+            names, (6, 7, 8, 10, 11), probs, strict=True) if col < u.shape[1]}
+        weights = mutate & (u[:, 9] < cfg.weight_mutate_prob)
         if cfg.structural_exclusive:  # NEAT C++: add node, else add sensor, else add link,
-            if node:                  # else weights, toggle and re-enable
-                return mom, dad, better, average, False, ("node",)
-            if sensor:
-                return mom, dad, better, average, False, ("sensor",)
-            if link:
-                return mom, dad, better, average, False, ("link",)
-            return mom, dad, better, average, weights, enable
-        ops = tuple(op for op, on in (("sensor", sensor), ("node", node), ("link", link)) if on)
-        return mom, dad, better, average, weights, ops + enable
+            taken = np.zeros(mom.shape[0], np.bool_)   # else weights, toggle and re-enable
+            for op in ("node", "sensor", "link"):
+                hit[op] &= ~taken
+                taken |= hit[op]
+            weights &= ~taken
+            for op in ("toggle", "reenable"):
+                if op in hit:
+                    hit[op] &= ~taken
+        order = [op for op in ("sensor", "node", "link", "toggle", "reenable") if op in hit]
+        ops: list[tuple[str, ...]] = [()] * mom.shape[0]
+        for k in np.flatnonzero(np.any([hit[op] for op in order], axis=0)).tolist():
+            ops[k] = tuple(op for op in order if hit[op][k])
+        return mom, dad, better, average, weights, ops
 
-    def _breed(self, plans: list[tuple], rng: UniformBuffer) -> list[Genome]:
-        """Crossover and weight mutation of every planned child (one :func:`breed` call)."""
+    def _breed(self, mom: np.ndarray, dad: np.ndarray, better: np.ndarray, average: np.ndarray,
+               perturb: np.ndarray, rng: UniformBuffer) -> list[Genome]:
+        """Crossover (``dad >= 0``) and weight mutation (``perturb``) of every planned child,
+        in one :func:`breed` call."""
         cfg = self.cfg
         packed = self._packed if self._packed is not None else pack(self._population)
-        mom, dad, better, average, perturb = (np.array(col) for col in list(zip(*plans))[:5])
         sizes = np.diff(packed["start"])
         n_u = 5 * int((sizes[mom] + np.where(dad >= 0, sizes[dad], 0)).sum())
         cpp = cfg.weight_scheme == "cpp"
-        severe = rng.random(len(plans)) < 0.5 if cpp else np.zeros(len(plans), np.bool_)
+        severe = rng.random(mom.shape[0]) < 0.5 if cpp else np.zeros(mom.shape[0], np.bool_)
         innov, src, dst, weight, enabled, start = breed(
             packed["innov"], packed["src"], packed["dst"], packed["weight"], packed["enabled"],
             packed["start"], mom.astype(np.int64), dad.astype(np.int64),
@@ -587,71 +610,147 @@ class PhenotypeCache:
 
     A genome's packed network depends on its weights only through ``in_w``: the evaluation
     order and the link layout are those of its topology, the set of its enabled innovation
-    numbers (each number always names the same link). A new topology is packed by
-    :meth:`GraphNets.from_specs` with marker weights 1, 2, ..., whose places in ``in_w`` map
-    the enabled genes to their link slots; every later genome of that topology only scatters
-    its weights. Topologies absent from the last batch are forgotten.
+    numbers (each number always names the same link). A new topology is laid out once by
+    :func:`topology_layout` (compiled, the layout of :meth:`GraphNets.from_specs`), which also
+    maps its enabled genes to their link slots; every later genome of that topology only
+    scatters its weights. Topologies absent from the last batch are forgotten.
     """
 
     def __init__(self, num_inputs: int, num_outputs: int, slope: float) -> None:
         self.num_inputs, self.num_outputs, self.slope = num_inputs, num_outputs, slope
         self._layouts: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
 
-    def _layouts_of(self, genomes: list[Genome]) -> list[tuple]:
-        """``(order, in_start, in_src, slot of each enabled gene)`` of each genome's topology,
-        packed in one :meth:`GraphNets.from_specs` call with marker weights."""
-        specs = []
-        for g in genomes:
-            on = g.enabled
-            markers = np.arange(1.0, on.sum() + 1.0)
-            specs.append(Genome(g.num_inputs, g.num_outputs, g.innov[on], g.src[on], g.dst[on],
-                                markers, np.ones(markers.shape[0], np.bool_)).spec())
-        packed = GraphNets.from_specs(specs, slope=self.slope)
+    def nets(self, genomes: list[Genome],
+             packed: dict[str, np.ndarray] | None = None) -> GraphNets:
+        """The batch that ``GraphNets.from_specs([g.spec() for g in genomes])`` would give
+        (``packed`` is ``pack(genomes)`` when the caller has it already)."""
+        packed = pack(genomes) if packed is None else packed
+        on = packed["enabled"]
+        bounds = np.concatenate([[0], np.cumsum(on)])[packed["start"]]  # enabled genes
+        innov_on = packed["innov"][on]
+        keys = [innov_on[a:b].tobytes() for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist(),
+                                                       strict=True)]
+        used: dict[bytes, int] = {}
         layouts = []
-        for k in range(len(genomes)):
-            n_compute = int(packed.n_compute[k])
-            n_links = int(packed.in_start[k, n_compute])
-            slot = np.empty(n_links, np.int64)
-            slot[packed.in_w[k, :n_links].astype(np.int64) - 1] = np.arange(n_links)
-            layouts.append((packed.order[k, :n_compute].copy(),
-                            packed.in_start[k, :n_compute + 1].copy(),
-                            packed.in_src[k, :n_links].copy(), slot))
-        return layouts
-
-    def nets(self, genomes: list[Genome]) -> GraphNets:
-        """The batch that ``GraphNets.from_specs([g.spec() for g in genomes])`` would give."""
-        keys = [g.innov[g.enabled].tobytes() for g in genomes]
-        used = {k: self._layouts[k] for k in keys if k in self._layouts}
-        new = {k: g for k, g in zip(keys, genomes, strict=True) if k not in used}
-        if new:
-            used.update(zip(new, self._layouts_of(list(new.values())), strict=True))
-        layouts = [used[k] for k in keys]
-        weights = [g.weight[g.enabled] for g in genomes]
-        self._layouts = used
-        n = len(genomes)
-        n_compute = np.array([lay[0].shape[0] for lay in layouts], np.int32)
-        n_links = np.array([lay[2].shape[0] for lay in layouts], np.int64)
-        c_max, l_max = int(n_compute.max()), max(1, int(n_links.max()))
-
-        def scatter(shape, parts, lengths, cols=None):
-            """Row k of the result starts with ``parts[k]`` (at columns ``cols[k]`` if given)."""
-            out = np.zeros(shape, np.float64 if cols is not None else np.int32)
-            rows = np.repeat(np.arange(n), lengths)
-            if cols is None:
-                starts = np.repeat(np.cumsum(lengths) - lengths, lengths)
-                cols = np.arange(rows.shape[0]) - starts
-            out[rows, cols] = np.concatenate(parts)
-            return out
-
-        order = scatter((n, c_max), [lay[0] for lay in layouts], n_compute)
-        in_start = scatter((n, c_max + 1), [lay[1] for lay in layouts], n_compute + 1)
-        pad = np.arange(c_max + 1)[None, :] > n_compute[:, None]
-        in_start[pad] = np.broadcast_to(n_links[:, None], pad.shape)[pad]
-        in_src = scatter((n, l_max), [lay[2] for lay in layouts], n_links)
-        in_w = scatter((n, l_max), weights, n_links, np.concatenate([lay[3] for lay in layouts]))
+        topo = np.empty(len(genomes), np.int64)
+        for k, key in enumerate(keys):
+            if key not in used:
+                used[key] = len(layouts)
+                layout = self._layouts.get(key)
+                if layout is None:
+                    g = genomes[k]
+                    layout = topology_layout(g.src[g.enabled], g.dst[g.enabled],
+                                             self.num_inputs, self.num_outputs)
+                layouts.append(layout)
+            topo[k] = used[key]
+        self._layouts = {key: layouts[t] for key, t in used.items()}
+        flat = [np.concatenate([lay[i] for lay in layouts]) for i in range(4)]
+        starts = [np.concatenate([[0], np.cumsum([lay[i].shape[0] for lay in layouts])])
+                  for i in (0, 2)]
+        order, n_compute, in_start, in_src, in_w = assemble(
+            topo, flat[0], starts[0], flat[1], flat[2], starts[1], flat[3], packed["weight"][on],
+            bounds)
         n_slots = self.num_inputs + 1 + int(n_compute.max())
         return GraphNets(self.num_inputs, self.num_outputs, order, n_compute, in_start, in_src,
                          in_w, n_slots, self.slope)
+
+
+@numba.njit(cache=True)
+def assemble(topo, order, order_start, in_start, in_src, link_start, slot, weight, weight_start):
+    """A batch's padded arrays ``(order, n_compute, in_start, in_src, in_w)`` from the
+    layouts of its topologies, concatenated (topology t: ``order_start[t] ..`` of ``order``,
+    ``order_start[t] + t ..`` of ``in_start``, ``link_start[t] ..`` of ``in_src`` and ``slot``),
+    ``topo [n]`` the topology of each network and ``weight`` its enabled weights in gene order
+    (network k: ``weight_start[k] .. weight_start[k + 1]``)."""
+    n = topo.shape[0]
+    c_max, l_max = 1, 1
+    for k in range(n):
+        t = topo[k]
+        c_max = max(c_max, order_start[t + 1] - order_start[t])
+        l_max = max(l_max, link_start[t + 1] - link_start[t])
+    out_order = np.zeros((n, c_max), np.int32)
+    n_compute = np.zeros(n, np.int32)
+    out_start = np.zeros((n, c_max + 1), np.int32)
+    out_src = np.zeros((n, l_max), np.int32)
+    out_w = np.zeros((n, l_max))
+    for k in range(n):
+        t = topo[k]
+        o0, c = order_start[t], order_start[t + 1] - order_start[t]
+        l0, m = link_start[t], link_start[t + 1] - link_start[t]
+        n_compute[k] = c
+        out_order[k, :c] = order[o0:o0 + c]
+        out_start[k, :c + 1] = in_start[o0 + t:o0 + t + c + 1]
+        out_start[k, c + 1:] = m
+        out_src[k, :m] = in_src[l0:l0 + m]
+        w0 = weight_start[k]
+        for e in range(m):
+            out_w[k, slot[l0 + e]] = weight[w0 + e]
+    return out_order, n_compute, out_start, out_src, out_w
+
+
+@numba.njit(cache=True)
+def topology_layout(src, dst, n_inputs, n_outputs):
+    """The layout that :meth:`GraphNets.from_specs` gives the network of links ``src -> dst``
+    (node ids): ``(order [C], in_start [C + 1], in_src [L], slot [L])``, slot ``e`` being the
+    place of link ``e`` in ``in_src``.
+
+    As there: hidden ids take the slots after the outputs in increasing order; each node's
+    links are ordered by source slot; the evaluation order is Kahn's algorithm over the links
+    between compute nodes (self-loops aside) taking the smallest ready slot first, and when a
+    cycle leaves none ready, releasing the smallest slot not yet placed
+    (:func:`conevo.networks.graph.evaluation_order`).
+    """
+    first = n_inputs + 1
+    first_hidden = first + n_outputs
+    n = src.shape[0]
+    ends = np.concatenate((src, dst))
+    hidden = np.unique(ends[ends >= first_hidden])
+    n_compute = n_outputs + hidden.shape[0]
+    s_slot = np.empty(n, np.int64)
+    d_slot = np.empty(n, np.int64)
+    for e in range(n):
+        s_slot[e] = src[e] if src[e] < first_hidden else \
+            first_hidden + np.searchsorted(hidden, src[e])
+        d_slot[e] = dst[e] if dst[e] < first_hidden else \
+            first_hidden + np.searchsorted(hidden, dst[e])
+    indeg = np.zeros(n_compute, np.int64)
+    for e in range(n):
+        if s_slot[e] >= first and s_slot[e] != d_slot[e]:
+            indeg[d_slot[e] - first] += 1
+    done = np.zeros(n_compute, np.bool_)
+    order = np.empty(n_compute, np.int32)
+    for placed in range(n_compute):
+        c = -1
+        for k in range(n_compute):
+            if not done[k] and indeg[k] == 0:
+                c = k
+                break
+        if c < 0:  # a cycle: its smallest slot goes first, its back links read the past
+            for k in range(n_compute):
+                if not done[k]:
+                    c = k
+                    break
+        done[c] = True
+        order[placed] = first + c
+        for e in range(n):
+            d = d_slot[e] - first
+            if s_slot[e] == first + c and d != c and not done[d]:
+                indeg[d] -= 1
+    key = s_slot * (first_hidden + hidden.shape[0]) + d_slot
+    by_source = np.argsort(key, kind="mergesort")
+    in_start = np.empty(n_compute + 1, np.int32)
+    in_src = np.empty(n, np.int32)
+    slot = np.empty(n, np.int64)
+    pos = 0
+    for placed in range(n_compute):
+        in_start[placed] = pos
+        for e in by_source:
+            if d_slot[e] == order[placed]:
+                in_src[pos] = s_slot[e]
+                slot[e] = pos
+                pos += 1
+    in_start[n_compute] = pos
+    return order, in_start, in_src, slot
 
 
 # --- speciation and reproduction, pure ---------------------------------------------------------

@@ -406,22 +406,28 @@ def test_ask_returns_the_population_as_one_graph_batch():
         s.tell(np.zeros(149))
 
 
-def test_phenotype_cache_packs_like_from_specs():
-    cfg = replace(NEATConfig.stanley2002(2, 1), add_node_prob=0.3, add_link_prob=0.3,
-                  recurrent_link_prob=0.3)
+@pytest.mark.parametrize("cfg", [
+    replace(NEATConfig.stanley2002(2, 1), add_node_prob=0.3, add_link_prob=0.3,
+            recurrent_link_prob=0.3),
+    replace(NEATConfig.paper(num_inputs=6, num_outputs=3), pop_size=100, add_node_prob=0.4,
+            add_link_prob=0.5, recurrent_link_prob=0.5, toggle_enable_prob=0.3),
+], ids=["xor", "three-outputs"])
+def test_phenotype_cache_packs_like_from_specs(cfg):
     s = NEAT(cfg, seed=4)
-    for _ in range(6):
-        s.tell(xor_fitness(s))
-    ours = PhenotypeCache(2, 1, 4.9).nets(list(s.population))
-    ref = GraphNets.from_specs([g.spec() for g in s.population], slope=4.9)
-    for name in ("order", "n_compute", "in_start", "in_src", "in_w"):
-        assert np.array_equal(getattr(ours, name), getattr(ref, name)), name
-    assert ours.n_slots == ref.n_slots
-    hidden = ref.n_compute - 1
-    assert hidden.tolist() == [g.num_hidden for g in s.population]
+    rng = np.random.default_rng(0)
+    cache = PhenotypeCache(cfg.num_inputs, cfg.num_outputs, 4.9)
+    for _ in range(8):
+        s.tell(rng.random(cfg.pop_size))
+        pop = list(s.population)
+        ours = cache.nets(pop)     # with the layouts cached from the generation before
+        ref = GraphNets.from_specs([g.spec() for g in pop], slope=4.9)
+        for name in ("order", "n_compute", "in_start", "in_src", "in_w"):
+            assert np.array_equal(getattr(ours, name), getattr(ref, name)), name
+        assert ours.n_slots == ref.n_slots
+    hidden = ref.n_compute - cfg.num_outputs
+    assert hidden.tolist() == [g.num_hidden for g in pop] and hidden.max() > 0
     links = ref.in_start[np.arange(ref.size), ref.n_compute]
-    assert links.tolist() == [g.num_enabled for g in s.population]
-    assert hidden.max() > 0
+    assert links.tolist() == [g.num_enabled for g in pop]
 
 
 def run_generations(s: NEAT, n: int) -> list[float]:
