@@ -6,8 +6,11 @@ References:
     :meth:`NEATConfig.stanley2002`);
     K. O. Stanley and R. Miikkulainen, "Competitive Coevolution through Evolutionary
     Complexification", JAIR 21, 2004, Appendix A (threshold steering toward a species count);
-    K. O. Stanley's NEAT C++ package (``Population::epoch``, ``Species::reproduce``), read for
-    the details the papers leave open;
+    K. O. Stanley's NEAT C++ package (``Population::epoch``, ``Species::reproduce``,
+    ``Genome::mutate_*``) and its parameter files (``p2nv.ne`` for
+    :meth:`NEATConfig.stanley2002_dpnv`), read for the details the papers leave open; where the
+    C++ code differs from the papers' text its behaviour is an option (``weight_scheme``,
+    ``elitism_by``, the enable mutations);
     the seed paper's Table III and ``shared/spec/decisions.md`` section H
     (:meth:`NEATConfig.paper`).
 
@@ -19,7 +22,8 @@ One generation (``tell``):
    sharing: each member's fitness divided by the species size); a species that has not improved
    for ``dropoff_age`` generations gets none unless it holds the generation's champion;
 3. each species keeps its top ``survival_threshold`` as parents, copies its champion unchanged
-   when it has more than ``elitism_min_size`` members, and makes the rest of its offspring by
+   when it has more than ``elitism_min_size`` members (or, ``elitism_by="offspring"``, is
+   given more than that many offspring), and makes the rest of its offspring by
    mutation only (``mutate_only_prob``) or by crossover (a mate from another species with
    ``interspecies_prob``), mutated unless the mating is ``mate_only_prob``;
 4. the offspring are speciated against the representatives (first species with δ < δt, else a
@@ -31,8 +35,10 @@ champions. Genomes and their operators live in :mod:`conevo.algorithms.neat_geno
 
 Speed: a generation's crossovers and weight mutations run in one compiled call
 (:func:`~conevo.algorithms.neat_genome.breed`), its small random decisions come from one block
-of uniforms (:class:`~conevo.algorithms.neat_genome.UniformBuffer`), and :class:`PhenotypeCache`
-packs each network topology once, so that a generation costs little more than its evaluation.
+of uniforms (:class:`~conevo.algorithms.neat_genome.UniformBuffer`) and are taken for all
+children at once (:meth:`NEAT._plan`), and :class:`PhenotypeCache` lays out each network
+topology once (compiled) and assembles the batch in one compiled call, so that a generation
+costs little more than its evaluation.
 """
 
 from __future__ import annotations
@@ -103,7 +109,7 @@ class NEATConfig:
     dropoff_age: int = 15                 # T: generations without improvement before drop-off
     population_dropoff_age: int | None = None  # C++ delta coding (None: off; see stanley2002)
     elitism_min_size: int = 5             # J: champion copied when the species is larger
-    elitism_by: str = "members"           # J: ... has more members ("offspring": C++)
+    elitism_by: str = "members"           # J: species size in members ("offspring": C++)
     mutate_only_prob: float = 0.25        # J/A: offspring by mutation without crossover
     mate_only_prob: float = 0.2           # J/A: crossover offspring left unmutated
     interspecies_prob: float = 0.05       # T: mate taken from another species
@@ -116,8 +122,8 @@ class NEATConfig:
     add_sensor_prob: float = 0.2          # T
     recurrent_link_prob: float = 0.05     # T: an add-link attempt looks for a recurrent link
     structural_exclusive: bool = False    # H3: mutations applied together (C++: one of them)
-    toggle_enable_prob: float = 0.0       # C++: a random gene's enabled flag flipped
-    reenable_prob: float = 0.0            # C++: the oldest disabled gene enabled
+    toggle_enable_prob: float = 0.0       # J: a random gene's enabled flag flipped (off: T)
+    reenable_prob: float = 0.0            # J: the oldest disabled gene enabled (off: T)
     weight_mutate_prob: float = 1.0       # H3: genomes whose weights are mutated
     weight_gene_prob: float = 0.05        # T: genes mutated in such a genome
     weight_replace_prob: float = 0.0      # H3: mutated genes replaced instead of perturbed
@@ -204,10 +210,12 @@ class NEATConfig:
 
     @classmethod
     def stanley2002_dpv(cls, num_inputs: int = 6, num_outputs: int = 1) -> NEATConfig:
-        """Double pole balancing with velocities: :meth:`stanley2002` with the weight-mutation
-        probability 0.9 of NEAT C++'s Markovian pole-balancing parameters (the paper's text
-        says 80 %; goNEAT's copy ``pole2_markov.neat``: ``mutate_link_weights_prob 0.9``)."""
-        return replace(cls.stanley2002(num_inputs, num_outputs), weight_mutate_prob=0.9)
+        """Double pole balancing with velocities: :meth:`stanley2002` with the two values in
+        which NEAT C++'s Markovian pole-balancing parameters differ from its XOR ones (as
+        goNEAT's copy ``pole2_markov.neat`` lists them): weight-mutation probability 0.9 (the
+        paper's text says 80 %) and recurrent links 0.2 of the add-link attempts."""
+        return replace(cls.stanley2002(num_inputs, num_outputs), weight_mutate_prob=0.9,
+                       recurrent_link_prob=0.2)
 
     @classmethod
     def stanley2002_dpnv(cls, num_inputs: int = 3, num_outputs: int = 1) -> NEATConfig:

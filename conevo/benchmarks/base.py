@@ -46,6 +46,16 @@ class BenchmarkTask(ABC):
     #: A run that has not solved the task after this many evaluations counts as failed.
     max_evaluations: int = 0
 
+    def __init__(self, budget: int | None = None) -> None:
+        """``budget``: evaluations after which a run counts as failed (default: the
+        publication's, :attr:`max_evaluations`)."""
+        if budget is not None:
+            if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) \
+                    or budget < 1:
+                raise ValueError(f"{self.name} task.budget must be a positive integer, "
+                                 f"got {budget!r}")
+            self.max_evaluations = int(budget)
+
     def start_run(self) -> None:  # noqa: B027 (most tasks keep nothing between generations)
         """Forget what earlier generations taught the task (called before each run)."""
 

@@ -249,7 +249,8 @@ class _DoublePole(BenchmarkTask):
     #: Steps of one generalisation episode.
     generalization_steps = 1_000
 
-    def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT) -> None:
+    def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, budget: int | None = None) -> None:
+        super().__init__(budget)
         if not _is_real(graph_bias) or not np.isfinite(graph_bias):
             raise ValueError(f"{self.name} task.graph_bias must be a finite number, "
                              f"got {graph_bias!r}")
@@ -345,8 +346,8 @@ class DoublePoleNoVelocities(_DoublePole):
     required_generalization = 200
 
     def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, champion: str = "species",
-                 count: str = "to_winner") -> None:
-        super().__init__(graph_bias)
+                 count: str = "to_winner", budget: int | None = None) -> None:
+        super().__init__(graph_bias, budget)
         for option, value, choices in (("champion", champion, CHAMPION_CHOICES),
                                        ("count", count, COUNT_CHOICES)):
             if value not in choices:

@@ -25,8 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="change the preset: neat.FIELD or esp.FIELD (a field of the "
-                        "algorithm's configuration), task.OPTION (dpv, dpnv: graph_bias; "
-                        "dpnv: champion, count); repeatable")
+                        "algorithm's configuration), task.OPTION (all: budget; dpv, dpnv: "
+                        "graph_bias; dpnv: champion, count); repeatable")
     p.set_defaults(func=run)
 
 

@@ -73,7 +73,8 @@ def test_presets_carry_their_sources_values():
     assert s.picked_enabled and not paper.picked_enabled and s.split_choice == "oldest"
     assert (s.weight_scheme, s.elitism_by, s.toggle_enable_prob) == ("gene", "members", 0.0)
     assert NEATConfig.stanley2002_dpv() == replace(NEATConfig.stanley2002(6, 1),
-                                                   weight_mutate_prob=0.9)
+                                                   weight_mutate_prob=0.9,
+                                                   recurrent_link_prob=0.2)
     nv = NEATConfig.stanley2002_dpnv()   # p2nv.ne
     assert (nv.num_inputs, nv.pop_size, nv.weight_coeff, nv.compatibility_threshold) == \
         (3, 1000, 3.0, 4.0)

@@ -85,3 +85,17 @@ def test_registry_and_argument_errors():
         benchmark("xor", "sane", 1)
     with pytest.raises(ValueError, match="seed"):
         benchmark("xor", "neat", 1, seed=-1)
+
+
+def test_task_options_set_the_budget_and_are_checked():
+    assert make_task("xor", {"budget": 300}).max_evaluations == 300
+    assert make_task("xor").max_evaluations == 15_000
+    assert make_task("dpnv", {"budget": 5000, "champion": "best"}).champion == "best"
+    out = benchmark("xor", "neat", 2, seed=1, task_options={"budget": 150},
+                    overrides={"pop_size": 75})
+    assert out["budget"] == 150 and out["task_options"] == {"budget": 150}
+    assert all(r["evaluations"] <= 150 for r in out["per_run"])
+    for options, culprit in (({"budget": 0}, "budget"), ({"budget": 2.5}, "budget"),
+                             ({"graph_bias": 0.5}, "graph_bias")):
+        with pytest.raises(ValueError, match=culprit):
+            make_task("xor", options)
