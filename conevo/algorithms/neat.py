@@ -445,7 +445,7 @@ class NEAT(Strategy):
         averaged (``u4``); left unmutated (``u5``); add node, sensor, link, weights (``u6`` ..
         ``u9``); toggle, re-enable (``u10``, ``u11``)."""
         cfg, pop = self.cfg, self._population
-        n_pool = np.minimum(sizes, np.floor(cfg.survival_threshold * sizes).astype(np.int64) + 1)
+        n_pool = survivors(sizes, cfg.survival_threshold)
         pools = np.concatenate([m[:k] for m, k in zip(members, n_pool.tolist(), strict=True)])
         pool_start = np.cumsum(n_pool) - n_pool
         pool, start = n_pool[species], pool_start[species]
@@ -817,6 +817,7 @@ def offspring_counts(mean_fitness: np.ndarray, eligible: np.ndarray, total: int)
     return counts
 
 
-def survivors(size: int, threshold: float) -> int:
-    """Parents kept in a species of ``size``: floor(threshold·size) + 1, as NEAT C++."""
-    return min(size, int(math.floor(threshold * size)) + 1)
+def survivors(sizes: np.ndarray, threshold: float) -> np.ndarray:
+    """Parents kept in species of ``sizes`` members: floor(threshold·size) + 1, as NEAT C++."""
+    sizes = np.asarray(sizes, np.int64)
+    return np.minimum(sizes, np.floor(threshold * sizes).astype(np.int64) + 1)

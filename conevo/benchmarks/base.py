@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from conevo.algorithms.base import Candidate, Candidates, Strategy
-from conevo.algorithms.esp import ESP, Breeding, ESPConfig
+from conevo.algorithms.esp import ESP, Breeding, ESPConfig, is_int
 from conevo.algorithms.neat import NEAT, NEATConfig
 from conevo.networks import DenseLayout
 
@@ -50,8 +50,7 @@ class BenchmarkTask(ABC):
         """``budget``: evaluations after which a run counts as failed (default: the
         publication's, :attr:`max_evaluations`)."""
         if budget is not None:
-            if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) \
-                    or budget < 1:
+            if not is_int(budget) or budget < 1:
                 raise ValueError(f"{self.name} task.budget must be a positive integer, "
                                  f"got {budget!r}")
             self.max_evaluations = int(budget)

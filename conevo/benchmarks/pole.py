@@ -32,7 +32,7 @@ import numba
 import numpy as np
 
 from conevo.algorithms.base import Candidate, Candidates
-from conevo.algorithms.esp import ESPConfig
+from conevo.algorithms.esp import ESPConfig, is_real
 from conevo.algorithms.neat import NEATConfig
 from conevo.benchmarks.base import BenchmarkTask, Evaluation, esp_preset, neat_preset
 from conevo.networks import (
@@ -251,7 +251,7 @@ class _DoublePole(BenchmarkTask):
 
     def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, budget: int | None = None) -> None:
         super().__init__(budget)
-        if not _is_real(graph_bias) or not np.isfinite(graph_bias):
+        if not is_real(graph_bias) or not np.isfinite(graph_bias):
             raise ValueError(f"{self.name} task.graph_bias must be a finite number, "
                              f"got {graph_bias!r}")
         self.graph_bias = float(graph_bias)
@@ -406,7 +406,3 @@ class DoublePoleNoVelocities(_DoublePole):
         """:meth:`NEATConfig.stanley2002_dpnv` (NEAT C++'s ``p2nv.ne``) for 3 sensors and
         1 output."""
         return neat_preset(NEATConfig.stanley2002_dpnv(num_inputs=3, num_outputs=1), overrides)
-
-
-def _is_real(x: Any) -> bool:
-    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)

@@ -380,7 +380,8 @@ def test_offspring_are_shared_in_proportion_to_mean_fitness():
 
 
 def test_survival_threshold_keeps_at_least_one_parent():
-    assert [survivors(n, 0.2) for n in (1, 4, 5, 10, 11)] == [1, 1, 2, 3, 3]
+    assert survivors(np.array([1, 4, 5, 10, 11]), 0.2).tolist() == [1, 1, 2, 3, 3]
+    assert survivors(np.array([1, 2, 3]), 1.0).tolist() == [1, 2, 3]
 
 
 # --- the strategy -----------------------------------------------------------------------------
