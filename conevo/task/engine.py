@@ -616,6 +616,15 @@ def connect(task, t, n, b, btype, join, holding, connected, structure, robot_log
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
+def _pushers(n, step, moved):
+    """Only a robot that chose to move and did move pushes (``require_push``, decisions
+    E4): a zero step, whether chosen, cut by a wall or blocked, pushes nothing."""
+    for i in range(n):
+        if step[i, 0] == 0.0 and step[i, 1] == 0.0:
+            moved[i] = False
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
 def _any_held(holding, n):
     """Whether any robot holds a block (else nothing can be delivered or joined)."""
     for i in range(n):
@@ -707,6 +716,7 @@ def lifetime(task, env, nets, rows, n, start, mind, logs):
                        grips, switches)
         moving = move(task, n, rpos, bpos, holding, own, step, total, count, bounds,
                       blocked_b, blocked_r)
+        _pushers(n, step, moved)
         done = False
         event = False
         if _any_held(holding, n):

@@ -167,8 +167,8 @@ class World:
         self.t += 1
         self.grip(active & (action == GRIP))
         moving = active & (action != GRIP)
-        self.move(self.proposed_moves(outputs, moving), moving)
-        self.connect(moving)
+        stepped = self.move(self.proposed_moves(outputs, moving))
+        self.connect(moving & stepped)
         for t in range(3):
             self.hold_steps[..., t] += (live & (self.holding >= 0)
                                         & (self.btype[np.maximum(self.holding, 0)] == t))
@@ -214,8 +214,9 @@ class World:
             d = d + p.motor_noise * gaussian_numpy(self.keys[:, None, None], counter)
         return np.where(moving[..., None], d, 0.0)
 
-    def move(self, own: np.ndarray, moving: np.ndarray) -> None:
-        """Move robots and the blocks they carry (decisions B1, B6, D5, N4).
+    def move(self, own: np.ndarray) -> np.ndarray:
+        """Move robots and the blocks they carry (decisions B1, B6, D5, N4); returns which
+        robots took a step that was not zero ``[B, R]``.
 
         Holders of one block move rigidly by the mean of their own steps (a holder that
         gripped this iteration adds 0). A group's step is cut so that every member and the
@@ -278,8 +279,9 @@ class World:
         if p.walls == "torus":
             self.rpos = self.rpos - np.floor(self.rpos)
             self.bpos = self.bpos - np.floor(self.bpos)
+        return (step != 0.0).any(axis=2)
 
-    def connect(self, moving: np.ndarray) -> None:
+    def connect(self, pushing: np.ndarray) -> None:
         """Delivery credit, then at most one connection per arena (decisions E2-E5, F1-F3, N8).
 
         A held block inside the zone joins the structure when the schema wants its type at an
@@ -305,7 +307,7 @@ class World:
                 self.shaping += holders[:, :, j] * (value[:, j] * share[:, j])[:, None]
             self.credited |= arrive
 
-        pushing = (holders & moving[:, :, None]).sum(axis=1) if p.require_push else n_hold
+        pushing = (holders & pushing[:, :, None]).sum(axis=1) if p.require_push else n_hold
         new_lo, new_hi, need = np.moveaxis(self.rules.join[self.lo, self.hi][:, self.btype], 2, 0)
         ok = (n_hold > 0) & in_zone & ~self.connected & (need > 0) & (pushing >= need)
         score = np.where(ok, pushing * (self.NB + 1) + (self.NB - np.arange(self.NB)), -1)

@@ -183,7 +183,22 @@ def test_require_push_counts_only_holders_that_moved():
     w.p = w.p.replace(require_push=True)
     act(w, GRIP, STAY, STAY, STAY)               # the seed needs a push: gripping is no push
     assert not w.connected[0, 9]
+    act(w, STAY, STAY, STAY, STAY)               # a move of zero length is no push either
+    assert not w.connected[0, 9]
     act(w, move(0.001, 0.0), STAY, STAY, STAY)
+    assert w.connected[0, 9]
+
+
+def test_require_push_a_holder_blocked_by_a_collision_does_not_push():
+    # robot 0 holds the seed C inside the zone and pushes into robot 1, which stands still
+    w = world([[0.48, 0.5], [0.5, 0.5]], np.r_[np.c_[np.linspace(0.05, 0.95, 9),
+                                                     np.full(9, 0.9)], [[0.47, 0.505]]],
+              env=10, require_push=True)
+    act(w, GRIP, STAY)
+    assert w.holding[0, 0] == 9 and not w.connected[0, 9]
+    act(w, move(0.01, 0.0), STAY)                # blocked: no step, no push
+    assert w.rpos[0, 0] == pytest.approx([0.48, 0.5]) and not w.connected[0, 9]
+    act(w, move(-0.001, 0.0), STAY)              # a step away does push
     assert w.connected[0, 9]
 
 
