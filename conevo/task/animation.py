@@ -12,7 +12,9 @@ What a frame shows (``FRAME_HEIGHT`` x ``FRAME_WIDTH`` pixels, white background)
   row ``FRAME_HEIGHT - MARGIN - ARENA_PIXELS*y``), with a thin black border;
 * the construction zone, a light green disc (``ZONE_COLOR``);
 * every block not yet connected, a square of its true size in its type's colour
-  (``TYPE_COLORS``: A red, B blue, C yellow); connected blocks have left the arena;
+  (``TYPE_COLORS``: A red, B blue, C yellow); connected blocks have left the arena, except
+  with the ``structure_visible`` reading, where they stay where they joined, drawn in their
+  colour with a dark grey border;
 * a *held* block (one robot holds it) has a black outline; a *co-held* block (two or more
   robots hold it at once, the cooperation some joins need) also has a black ring around the
   block and its whole crew, of radius grip reach + robot radius (0.028 at Table III sizes);
@@ -33,6 +35,7 @@ from conevo.storage import atomic_write
 from conevo.task.environments import Environment
 from conevo.task.params import TaskParams
 
+STRUCTURE_EDGE = "#444444"  # the border of a joined block (structure_visible)
 TYPE_COLORS = {0: "#e4572e", 1: "#2e86ab", 2: "#f3a712"}  # A, B, C
 ROBOT_COLORS = {"A": "#e4572e", "B": "#2e86ab", "C": "#f3a712", "none": "#555555"}
 ZONE_COLOR = "#c8e6c9"
@@ -106,6 +109,10 @@ class ArenaPainter:
         h = p.block_size
         for j, (x, y) in enumerate(state.blocks):
             if state.connected[j]:
+                if p.structure_visible:
+                    ax.add_patch(Rectangle((x - h / 2, y - h / 2), h, h, zorder=1,
+                                           color=TYPE_COLORS[int(self.block_types[j])],
+                                           ec=STRUCTURE_EDGE, lw=1.0))
                 continue
             ax.add_patch(Rectangle((x - h / 2, y - h / 2), h, h, zorder=2,
                                    color=TYPE_COLORS[int(self.block_types[j])],

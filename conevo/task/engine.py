@@ -66,6 +66,7 @@ Task = namedtuple("Task", [
     "zone_y", "zone_r2", "time_decay", "torus", "unit_heading", "collisions", "require_push",
     "wall_sensing", "holding_input", "zone_sensor", "motor_noise", "delivery_credit",
     "full_credit", "r_max", "length", "reward_a", "reward_b", "reward_c",
+    "structure_visible", "group_sum",
 ])
 #: The networks as the compiled code reads them, one tuple type per kind.
 DenseBatch = namedtuple("DenseBatch", ["w_in", "b_hid", "w_out", "b_out", "slope"])
@@ -105,6 +106,7 @@ def make_task(params: TaskParams, env: Environment) -> Task:
         full_credit=params.cooperator_credit == "full", r_max=env.r_max,
         length=len(env.schema), reward_a=float(params.rewards[0]),
         reward_b=float(params.rewards[1]), reward_c=float(params.rewards[2]),
+        structure_visible=params.structure_visible, group_sum=params.group_motion == "sum",
     )
 
 
@@ -171,7 +173,7 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
         px[m] = rpos[m, 0]
         py[m] = rpos[m, 1]
     for b in range(bpos.shape[0]):
-        if connected[b]:
+        if connected[b] and not task.structure_visible:
             continue
         bx = bpos[b, 0]
         by = bpos[b, 1]
@@ -398,8 +400,9 @@ def grip(task, n, gripping, rpos, bpos, btype, holding, connected, last_grip, gr
 
 # ---------------------------------------------------------------------- (4) move
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _group_steps(n, holding, own, step, total, count):
-    """The step of every robot: its own, or the mean of its block's holders (decisions D5).
+def _group_steps(task, n, holding, own, step, total, count):
+    """The step of every robot: its own, or its block's holders' mean step (decisions D5) or,
+    with ``group_motion = "sum"``, their summed step up to d_max per axis (P3).
 
     ``total [NB, 2]`` and ``count [NB]`` gather the holders' steps of each held block.
     """
@@ -417,7 +420,10 @@ def _group_steps(n, holding, own, step, total, count):
             count[b] += 1.0
     for i in range(n):
         b = holding[i]
-        if b >= 0:
+        if b >= 0 and task.group_sum:
+            step[i, 0] = min(max(total[b, 0], -task.d_max), task.d_max)
+            step[i, 1] = min(max(total[b, 1], -task.d_max), task.d_max)
+        elif b >= 0:
             c = max(count[b], 1.0)
             step[i, 0] = total[b, 0] / c
             step[i, 1] = total[b, 1] / c
@@ -507,7 +513,7 @@ def move(task, n, rpos, bpos, holding, own, step, total, count, bounds, blocked_
     Only held blocks move, so only their rows of the per-block scratch are computed. Returns
     whether any robot (and so any block) moved.
     """
-    _group_steps(n, holding, own, step, total, count)
+    _group_steps(task, n, holding, own, step, total, count)
     if not task.torus:
         _clamp_to_walls(task, n, rpos, bpos, holding, step, bounds)
     if task.collisions:

@@ -23,6 +23,7 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "walls": ("clamp", "torus"),
     "zone_sensor": ("none", "inverse_square", "binary"),
     "cooperator_credit": ("split", "full"),
+    "group_motion": ("mean", "sum"),
 }
 
 #: Names of the 22 sensory inputs of decisions C1 (SI-0 .. SI-21), in input order.
@@ -74,6 +75,9 @@ class TaskParams:
     holding_input: bool = False
     zone_sensor: str = "none"
     delivery_credit: float = 0.0
+    # cooperation readings (decisions P2, P3): each off in the literal reading
+    structure_visible: bool = False
+    group_motion: str = "mean"
     #: Model reading the options started from (informational; set by :meth:`from_model`).
     model: str = field(default="literal", compare=False)
 

@@ -113,7 +113,8 @@ class World:
         rel = self.delta(self.rpos[:, :, None, :], self.bpos[:, None, :, :])   # [B, R, NB, 2]
         d2 = rel[..., 0] * rel[..., 0] + rel[..., 1] * rel[..., 1]
         quad = quadrant(rel[..., 0], rel[..., 1])
-        seen = ((~self.connected)[:, None, :] & (d2 <= range2)
+        sensed = ~self.connected | p.structure_visible  # the structure as a landmark (P2)
+        seen = (sensed[:, None, :] & (d2 <= range2)
                 & (self.holding[:, :, None] != np.arange(self.NB)))
         for t in range(3):
             for q in (N, S, E, W):
@@ -232,7 +233,10 @@ class World:
             b = np.nonzero(self.holding[:, i] >= 0)[0]
             total[b, self.holding[b, i]] += own[b, i]
             count[b, self.holding[b, i]] += 1
-        group_step = total / np.maximum(count, 1.0)[..., None]                # [B, NB, 2]
+        if p.group_motion == "mean":
+            group_step = total / np.maximum(count, 1.0)[..., None]            # [B, NB, 2]
+        else:  # the holders' steps add up, up to d_max per axis (decisions P3)
+            group_step = np.minimum(np.maximum(total, -p.d_max), p.d_max)
         held = self.holding >= 0
         hold = np.maximum(self.holding, 0)
         step = np.where(held[..., None], np.take_along_axis(

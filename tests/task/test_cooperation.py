@@ -73,3 +73,29 @@ def test_a_three_robot_join_counts_for_every_holder():
     assert out.connect_required[0, 0, 2] == 3 and out.connect_holders[0, 0, 2] == 3
     assert out.robot_cooperative_joins[0, 0].tolist() == [0, 1, 1, 1]
     assert out.joins_by_robots_required()[0, 0].tolist() == [0, 0, 1]
+
+
+def test_a_visible_structure_is_sensed_where_it_joined_and_cannot_be_gripped():
+    w = env10_scene()
+    w.p = w.p.replace(structure_visible=True)
+    act(w, GRIP, STAY, STAY, STAY)              # robot 0 joins the seed C at (0.47, 0.5)
+    assert w.connected[0, 9] and w.bpos[0, 9].tolist() == [0.47, 0.5]
+    x = w.observe()[0, 0]                       # robot 0 at (0.46, 0.49): the C is north-east
+    assert x[8:12].max() > 0                    # C sensors (SI-8..11) see the structure
+    hidden = env10_scene()
+    act(hidden, GRIP, STAY, STAY, STAY)
+    assert hidden.observe()[0, 0, 8:12].max() == 0.0   # the literal reading: it left
+    act(w, GRIP, STAY, STAY, STAY)              # nothing to grip: the C is built in
+    assert w.holding[0, 0] == -1
+
+
+def test_with_group_motion_sum_two_holders_carry_a_block_twice_as_far():
+    for rule, expected in (("mean", 0.01), ("sum", 0.02)):
+        w = world([[0.3, 0.3], [0.31, 0.315]], [[0.31, 0.3]], group_motion=rule)
+        act(w, GRIP, GRIP)
+        act(w, move(0.01, 0.0), move(0.01, 0.0))
+        assert w.bpos[0, 0, 0] - 0.31 == pytest.approx(expected)
+    w = world([[0.3, 0.3], [0.31, 0.315]], [[0.31, 0.3]], group_motion="sum")
+    act(w, GRIP, GRIP)
+    act(w, move(0.02, 0.0), move(0.02, 0.0))    # 0.04 asked, d_max allowed
+    assert w.bpos[0, 0, 0] - 0.31 == pytest.approx(0.04)

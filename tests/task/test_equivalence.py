@@ -17,6 +17,8 @@ COMBOS = {
                     build_mode="two_ended", move_mode="unit_heading", require_push=True),
     "credit": dict(zone_sensor="inverse_square", robot_collisions=False,
                    cooperator_credit="full", time_decay=0.0, motor_noise=0.003),
+    "cooperation": dict(structure_visible=True, group_motion="sum", walls="torus",
+                        holding_input=True, motor_noise=0.005),
 }
 
 
@@ -91,13 +93,13 @@ def test_engines_agree_on_graph_networks(combo, homogeneous):
     assert out.grips.sum() > 0
 
 
-@pytest.mark.parametrize("collisions", [True, False])
+@pytest.mark.parametrize("options", [{}, {"robot_collisions": False},
+                                     {"structure_visible": True, "group_motion": "sum"}])
 @pytest.mark.parametrize("env_id", [1, 6, 10])
-def test_cooperative_joins_agree(env_id, collisions):
+def test_cooperative_joins_agree(env_id, options):
     # robots and blocks packed inside the zone, controllers biased toward gripping: blocks
     # are held by several robots at once and joins needing 1, 2 and 3 holders happen
-    params = TaskParams(iterations=60, hidden_bias=True, output_bias=True,
-                        robot_collisions=collisions)
+    params = TaskParams(iterations=60, hidden_bias=True, output_bias=True, **options)
     env = get_environment(env_id)
     rng = np.random.default_rng(3)
     layout = params.network_layout()
