@@ -93,8 +93,16 @@ def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
     atomic_write(path, buf.getvalue().encode())
 
 
+#: The heat maps of ``readings.png``: the column of ``readings.csv`` each shows, its p-value
+#: column (a star marks p < 0.05 against the random teams), its title and colour-bar label.
+PANELS = (("mean", "p_vs_floor", "final team fitness", "normalised team fitness"),
+          ("cooperative_joins", "p_cooperation_vs_floor",
+           "cooperative joins per lifetime", "joins that required 2 or 3 robots"))
+
+
 def heat_map(path: Path, rows: list[dict[str, Any]]) -> None:
-    """Mean evolved fitness per reading (rows) and env x method (columns); a dot marks
+    """Heat maps of each reading (rows) and env x method (columns): the final team fitness
+    and, where the sweep recorded it, the cooperative joins per lifetime; a star marks
     p < 0.05 against the random floor."""
     import matplotlib
 
@@ -103,25 +111,29 @@ def heat_map(path: Path, rows: list[dict[str, Any]]) -> None:
 
     readings = list(dict.fromkeys(r["reading"] for r in rows))
     cols = sorted({(r["env"], r["method"]) for r in rows})
-    grid = np.full((len(readings), len(cols)), np.nan)
-    sig = np.zeros_like(grid, bool)
-    for r in rows:
-        i, j = readings.index(r["reading"]), cols.index((r["env"], r["method"]))
-        grid[i, j] = r["mean"]
-        sig[i, j] = r["p_vs_floor"] < 0.05
-    fig, ax = plt.subplots(figsize=(1.6 + 1.1 * len(cols), 0.9 + 0.32 * len(readings)), dpi=110)
-    im = ax.imshow(grid, cmap="viridis", vmin=0, vmax=max(0.05, np.nanmax(grid)), aspect="auto")
-    for i in range(len(readings)):
-        for j in range(len(cols)):
-            if not np.isnan(grid[i, j]):
-                colour = "white" if grid[i, j] < 0.6 * np.nanmax(grid) else "black"
-                mark = "*" if sig[i, j] else ""
-                ax.text(j, i, f"{grid[i, j]:.2f}{mark}", ha="center", va="center", fontsize=7,
-                        color=colour)
-    ax.set_xticks(range(len(cols)), [f"env {e}\n{m}" for e, m in cols], fontsize=8)
-    ax.set_yticks(range(len(readings)), readings, fontsize=8)
-    ax.set_title("final team fitness by reading (* p < 0.05 vs random floor)", fontsize=9)
-    fig.colorbar(im, ax=ax, fraction=0.04, label="normalised team fitness")
+    panels = [p for p in PANELS if any(not math.isnan(r[p[0]]) for r in rows)]
+    fig, axes = plt.subplots(1, len(panels), squeeze=False, dpi=110, figsize=(
+        len(panels) * (1.6 + 1.1 * len(cols)) + 0.5 * (len(panels) - 1),
+        0.9 + 0.32 * len(readings)))
+    for ax, (key, p_key, title, label) in zip(axes[0], panels):
+        grid = np.full((len(readings), len(cols)), np.nan)
+        sig = np.zeros_like(grid, bool)
+        for r in rows:
+            i, j = readings.index(r["reading"]), cols.index((r["env"], r["method"]))
+            grid[i, j] = r[key]
+            sig[i, j] = r[p_key] < 0.05
+        top = max(0.05, np.nanmax(grid)) if not np.isnan(grid).all() else 1.0
+        im = ax.imshow(grid, cmap="viridis", vmin=0, vmax=top, aspect="auto")
+        for i in range(len(readings)):
+            for j in range(len(cols)):
+                if not np.isnan(grid[i, j]):
+                    colour = "white" if grid[i, j] < 0.6 * top else "black"
+                    ax.text(j, i, f"{grid[i, j]:.2f}{'*' if sig[i, j] else ''}", ha="center",
+                            va="center", fontsize=7, color=colour)
+        ax.set_xticks(range(len(cols)), [f"env {e}\n{m}" for e, m in cols], fontsize=8)
+        ax.set_yticks(range(len(readings)), readings, fontsize=8)
+        ax.set_title(f"{title} (* p < 0.05 vs random floor)", fontsize=9)
+        fig.colorbar(im, ax=ax, fraction=0.04, label=label)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

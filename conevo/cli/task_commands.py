@@ -177,4 +177,5 @@ def cmd_bench(args: argparse.Namespace) -> int:
               f"({result['threads']} threads, compile/load {result['compile_s']:.1f} s)")
         print(f"reference  {result['reference_robot_steps_per_s'] / 1e6:8.3f} M robot-steps/s")
         print(f"speed-up   {result['speedup']:8.1f} x")
+        print(f"network evaluations skipped: {100 * result['skipped_share']:.1f} %")
     return 0

@@ -43,8 +43,11 @@ def measure(params: TaskParams, env_id: int = 3, trials: int = 600, robots: int 
     """Robot-steps per second of the engine and of the NumPy reference on the same trials.
 
     The engine runs full lifetimes of ``params.iterations``; the reference, being slow, runs
-    the first ``reference_iterations`` of the same trials (throughput per robot-step does not
-    depend on how long a lifetime is). The best of ``repeats`` engine runs is reported.
+    the first ``reference_iterations`` of the same trials. The engine's robot-steps include
+    those it did not have to compute one by one (a world that stands still ends its lifetime
+    at once, which long lifetimes without motor noise reach more often), so its figure is
+    the throughput of whole lifetimes. ``skipped_share`` is the share of robot-steps whose
+    network evaluation was skipped. The best of ``repeats`` engine runs is reported.
     """
     compile_s = engine.warm_up()
     env, nets, batch = random_team_batch(params, env_id, trials, robots, 1,
@@ -73,6 +76,7 @@ def measure(params: TaskParams, env_id: int = 3, trials: int = 600, robots: int 
         "iterations": params.iterations,
         "reference_iterations": short.iterations,
         "robot_steps": steps,
+        "skipped_share": out.skipped_share(),
         "environment": env_id,
         "model": params.model,
     }

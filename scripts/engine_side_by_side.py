@@ -1,0 +1,114 @@
+"""The compiled engine of two (or more) source trees, measured side by side in one sitting.
+
+Each tree runs in its own process (``PYTHONPATH`` = the tree), on the same batches, in
+alternating rounds so that a change of machine load hits every tree alike; the best round of
+each is reported. The batches are those of ``conevo bench`` (600 trials of 10 robots, one
+lifetime of 3000 iterations, environment 3) for random teams, and the same for each evolved
+team file given, each under the literal and the plausible reading::
+
+    git worktree add /tmp/before <commit>
+    python scripts/engine_side_by_side.py --tree before=/tmp/before --tree after=. \\
+        --team docs/results/quick-plausible/teams/env06-neat.npz:6 --json
+
+Only public functions that both trees have are used, so an older tree can be measured too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+MEASURE = r"""
+import json, sys, time
+import numpy as np
+from conevo.task import engine
+from conevo.task.bench import random_team_batch
+from conevo.task.environments import get_environment
+from conevo.task.params import TaskParams
+from conevo.task.scenario import draw_scenarios
+from conevo.task.trials import Trials
+
+case = json.loads(sys.argv[1])
+params = TaskParams.from_model(case["model"], iterations=case["iterations"])
+env = get_environment(case["env"])
+rng = np.random.default_rng(case["seed"])
+if case["team"] is None:
+    env, nets, trials = random_team_batch(params, case["env"], case["trials"], 10, 1, rng)
+else:
+    from conevo.experiments.teamfile import load_team
+    team = load_team(case["team"])
+    rows = team.rows_for(10) if team.team.size == 1 else team.team
+    scen = draw_scenarios(params, env, rows.size, case["trials"], rng)
+    trials = Trials(np.tile(rows[None], (case["trials"], 1)), scen.robots[:, None],
+                    scen.blocks[:, None], scen.keys[:, None])
+    nets = team.nets
+engine.warm_up()
+engine.simulate(params, env, nets, Trials(trials.team[:2], trials.robots[:2],
+                                         trials.blocks[:2], trials.keys[:2]))
+start = time.perf_counter()
+out = engine.simulate(params, env, nets, trials)
+wall = time.perf_counter() - start
+skipped = out.skipped_share() if hasattr(out, "skipped_share") else None
+print(json.dumps({"robot_steps": int(out.robot_steps()), "wall_s": wall,
+                  "team_fitness": float(out.team_fitness.mean()), "skipped_share": skipped,
+                  "threads": engine.threads()}))
+"""
+
+
+def measure(tree: str, case: dict, threads: int) -> dict:
+    env = {**os.environ, "PYTHONPATH": os.path.abspath(tree),
+           "NUMBA_NUM_THREADS": str(threads)}
+    done = subprocess.run([sys.executable, "-c", MEASURE, json.dumps(case)], env=env,
+                          capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise SystemExit(f"{tree}: {done.stderr.strip().splitlines()[-1]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--tree", action="append", required=True, metavar="NAME=PATH")
+    parser.add_argument("--team", action="append", default=[], metavar="FILE:ENV")
+    parser.add_argument("--trials", type=int, default=600)
+    parser.add_argument("--iterations", type=int, default=3000)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    trees = dict(t.split("=", 1) for t in args.tree)
+    cases = []
+    for model in ("literal", "plausible"):
+        cases.append({"name": f"random, {model}", "model": model, "env": 3, "team": None})
+        for spec in args.team:
+            path, _, env = spec.rpartition(":")
+            cases.append({"name": f"{os.path.basename(path)}, {model}", "model": model,
+                          "env": int(env), "team": os.path.abspath(path)})
+    rows = []
+    for case in cases:
+        case.update(trials=args.trials, iterations=args.iterations, seed=0)
+        best: dict[str, dict] = {}
+        for _ in range(args.rounds):
+            for name, tree in trees.items():
+                result = measure(tree, case, args.threads)
+                if name not in best or result["wall_s"] < best[name]["wall_s"]:
+                    best[name] = result
+        row = {"case": case["name"]}
+        for name, result in best.items():
+            row[name] = result["robot_steps"] / result["wall_s"]
+            row[f"{name}_skipped_share"] = result["skipped_share"]
+            row[f"{name}_team_fitness"] = result["team_fitness"]
+        names = list(trees)
+        row["ratio"] = row[names[-1]] / row[names[0]]
+        rows.append(row)
+        if not args.json:
+            cells = "  ".join(f"{n} {row[n] / 1e6:6.2f} M/s" for n in names)
+            print(f"{case['name']:40s} {cells}  ratio {row['ratio']:.2f}", flush=True)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+
+
+if __name__ == "__main__":
+    main()
