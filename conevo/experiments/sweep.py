@@ -28,6 +28,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from conevo.experiments.config import METHODS
 from conevo.experiments.study import Study
 from conevo.storage import output_folder, output_path, read_text
 from conevo.task.params import MODELS, TaskParams
@@ -60,11 +61,21 @@ def standard_readings() -> dict[str, dict[str, Any]]:
     return readings
 
 
+#: Sub-tables of a reading that set a profile section other than the task, and the key that
+#: limits a reading to some of the sweep's methods.
+SECTION_TABLES = ("run", "cone2", "neat")
+METHODS_KEY = "methods"
+
+
 def load_readings(spec: str) -> dict[str, dict[str, Any]]:
     """Readings from a TOML file (one table per reading), ``standard``, or names.
 
     Names may be readings of the standard sweep or model presets (``literal,plausible``).
-    Every reading is checked against :class:`TaskParams`.
+    In a file, a reading's keys are task options, except its sub-tables ``[name.run]``,
+    ``[name.cone2]`` and ``[name.neat]``, which set those sections of the profile (so that a
+    sweep can compare algorithm options too), and ``methods``, a list that runs the reading
+    for those of the sweep's methods only. Every reading's task options are checked against
+    :class:`TaskParams`; the sections are checked when the studies are built.
     """
     if spec.endswith(".toml"):
         path = Path(spec)
@@ -94,9 +105,22 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
     for name, options in readings.items():
         if not _NAME.match(name):
             raise ValueError(f"reading name {name!r}: use letters, digits and _ only")
-        opts = dict(options)
+        opts = task_options(options)
         TaskParams.from_model(opts.pop("model", "literal"), **opts)
+        methods = options.get(METHODS_KEY, list(METHODS))
+        if not isinstance(methods, list) or not methods or set(methods) - set(METHODS):
+            raise ValueError(f"reading {name}: methods must be a list of "
+                             f"{', '.join(METHODS)}, got {methods!r}")
+        for section in SECTION_TABLES:
+            if not isinstance(options.get(section, {}), dict):
+                raise ValueError(f"reading {name}: {section} must be a table of "
+                                 f"{section} options ([{name}.{section}])")
     return readings
+
+
+def task_options(reading: dict[str, Any]) -> dict[str, Any]:
+    """The task options of a reading (its keys but the section tables and ``methods``)."""
+    return {k: v for k, v in reading.items() if k not in (*SECTION_TABLES, METHODS_KEY)}
 
 
 class Sweep:
@@ -110,8 +134,13 @@ class Sweep:
         self.studies: dict[str, Study] = {}
         for name, options in readings.items():
             reading_profile = copy.deepcopy(profile)
-            reading_profile["task"].update(options)
-            self.studies[name] = Study(reading_profile, envs, methods, runs, seed,
+            reading_profile["task"].update(task_options(options))
+            for section in SECTION_TABLES:
+                reading_profile[section].update(options.get(section, {}))
+            chosen = [m for m in methods if m in options.get(METHODS_KEY, methods)]
+            if not chosen:
+                raise ValueError(f"reading {name} runs none of the methods {methods}")
+            self.studies[name] = Study(reading_profile, envs, chosen, runs, seed,
                                        self.out / "readings" / name)
 
     @property

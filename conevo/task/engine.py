@@ -22,21 +22,24 @@ The arrays of one lifetime, for ``R`` robot slots, ``NB`` blocks, ``n`` schema p
 * the team's networks: a :data:`DenseBatch` or a :data:`Graph`, and :data:`Mind`, the inputs
   ``xt [I, M]`` (robots innermost), the outputs ``out [3, M]`` and their working memory;
 * the logs: ``grips [R, 3]`` (grips of A, B, C), ``switches [R]``, ``hold_steps [R, 3]``
-  (steps holding A, B, C), written every step; and what changes only when a block joins:
-  ``robot_log [R, 4]`` (fitness, reward, shaping, cooperative joins), ``join_log [n, 4]``
-  (iteration, robots required, holders and block of each join), ``tally [3]`` (co-held
-  block-steps, rewards of cooperative joins, network evaluations).
+  (steps holding A, B, C); ``robot_log [R, 4]`` (fitness, reward, shaping, cooperative
+  joins), ``join_log [n, 4]`` (iteration, robots required, holders and block of each join),
+  ``tally [3]`` (co-held block-steps, rewards of cooperative joins, network evaluations).
 
-Arrays travel as arguments and the scalars in :data:`Task`: a tuple that holds arrays costs
-reference counting wherever it is passed, and arrays packed as columns of one array defeat
-the compiler's loop optimisations; both measured 10-40 % of the step time in the hot phases
-(docs/performance.md), so the hot phases take plain arrays, one per quantity.
+Arrays travel as arguments, one per quantity, and the scalars in :data:`Task`. Measured on
+this code (docs/performance.md): a tuple that holds arrays, handed to the per-robot helpers,
+cost 40 % of the step time (reference counts on every call); the per-block scratch packed as
+columns of one array, 12 %; a robot's hidden units as a strided column, 15 %.
 
-Exact savings. A robot whose inputs are bit for bit those of its previous step, with a network
-that was at a fixed point there (always, for the stateless dense network; for a recurrent
-graph, when no node changed), would compute the same outputs again: its evaluation is skipped
-(``Mind.stable``). Robots far from every object see the same inputs for long stretches, so
-most robot-steps skip their network (docs/performance.md gives the measured shares).
+Exact savings, both tested against the reference:
+
+* a robot whose inputs are bit for bit those of its previous step, with a network that was at
+  a fixed point there (always, for the stateless dense network; for a recurrent graph, when no
+  node changed), would compute the same outputs again: its evaluation is skipped
+  (``Mind.stable``). Robots far from every object see the same inputs for long stretches;
+* without motor noise, a step that changed nothing (no network had new inputs, no robot moved
+  or gripped, no block was credited or joined) would repeat for ever: the lifetime ends there,
+  with the logs of the steps it skips (:func:`lifetime`).
 """
 
 from __future__ import annotations

@@ -57,3 +57,26 @@ def test_a_small_sweep_writes_its_summary(tmp_path):
     # the same run seeds under every reading
     seeds = {name: [s.seed for s in study.specs] for name, study in sweep.studies.items()}
     assert seeds["literal"] == seeds["sigmoid_slope"]
+
+
+def test_a_reading_may_set_algorithm_options_and_pick_its_methods(tmp_path):
+    path = tmp_path / "r.toml"
+    path.write_text('[base]\nwalls = "torus"\n\n[elites]\nwalls = "torus"\nmethods = ["cone2"]\n'
+                    '[elites.cone2]\nsubpop_size = 12\n')
+    readings = load_readings(str(path))
+    sweep = Sweep(load_profile("smoke"), readings, [1], ["cone2", "neat"], 1, 3, tmp_path / "s")
+    assert [s.method for s in sweep.studies["elites"].specs] == ["cone2"]
+    assert sweep.studies["elites"].profile["cone2"]["subpop_size"] == 12
+    assert sweep.studies["elites"].profile["task"] == {**load_profile("smoke")["task"],
+                                                      "walls": "torus"}
+    assert sweep.studies["base"].profile["cone2"] == load_profile("smoke")["cone2"]
+    path.write_text('[bad]\nmethods = ["esp"]\n')
+    with pytest.raises(ValueError, match="methods"):
+        load_readings(str(path))
+    path.write_text('[bad]\ncone2 = 3\n')
+    with pytest.raises(ValueError, match="cone2 must be a table"):
+        load_readings(str(path))
+    path.write_text('[bad.cone2]\nsubpop_size = 0\n')
+    with pytest.raises(ValueError, match="subpop_size"):
+        Sweep(load_profile("smoke"), load_readings(str(path)), [1], ["cone2"], 1, 3,
+              tmp_path / "t")
