@@ -51,7 +51,7 @@ def summarise(sweep: Path, names: list[str]) -> list[dict[str, Any]]:
             floor_values = np.asarray(floor.get("team_fitness_per_team", []), float)
             floor_coop = floor.get("cooperative_joins_per_team")
             for method in ("cone2", "neat"):
-                rows = [r for r in results if int(r["env"]) == env and r["method"] == method]
+                rows = _cell(results, env, method)
                 if not rows:
                     continue
                 values = np.array([float(r["team_fitness"]) for r in rows])
@@ -84,9 +84,54 @@ def _column(rows: list[dict[str, str]], key: str) -> np.ndarray:
                      for r in rows])
 
 
-def write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
+#: Columns of ``gaps.csv``: per reading, environment and measure, CONE-2 against NEAT.
+GAP_COLUMNS = ("reading", "env", "measure", "cone2_mean", "neat_mean", "n_cone2", "n_neat",
+               "difference", "ci_low", "ci_high", "p_value", "neat_from")
+#: The measures compared (columns of ``results.csv``).
+GAP_MEASURES = ("team_fitness", "cooperative_joins")
+
+
+def method_gaps(sweep: Path, names: list[str]) -> list[dict[str, Any]]:
+    """CONE-2 minus NEAT per reading, environment and measure: the difference of the means
+    over runs, its 95 % interval and the two-sided Welch p-value (docs/analysis.md).
+
+    A reading that ran CONE-2 only (an option of CONE-2's alone) is compared with the NEAT
+    runs of the first reading, the sweep's baseline, which are the same runs NEAT would
+    make under it (same task options, same seeds); ``neat_from`` names the reading used.
+    """
+    from conevo.analysis.statistics import welch
+
+    results = {name: _rows(sweep / "readings" / name / "results.csv") for name in names}
+    out = []
+    for name in names:
+        for env in sorted({int(r["env"]) for r in results[name]}):
+            cone2 = _cell(results[name], env, "cone2")
+            neat_from = name if _cell(results[name], env, "neat") else names[0]
+            neat = _cell(results[neat_from], env, "neat")
+            if not cone2 or not neat:
+                continue
+            for measure in GAP_MEASURES:
+                a, b = _column(cone2, measure), _column(neat, measure)
+                if np.isnan(a).any() or np.isnan(b).any():
+                    continue
+                c = welch(a, b)
+                out.append({"reading": name, "env": env, "measure": measure,
+                            "cone2_mean": c.mean_a, "neat_mean": c.mean_b, "n_cone2": c.n_a,
+                            "n_neat": c.n_b, "difference": c.difference, "ci_low": c.ci_low,
+                            "ci_high": c.ci_high, "p_value": c.p_value,
+                            "neat_from": neat_from})
+    return out
+
+
+def _cell(rows: list[dict[str, str]], env: int, method: str) -> list[dict[str, str]]:
+    """The ``results.csv`` rows of one environment and method."""
+    return [r for r in rows if int(r["env"]) == env and r["method"] == method]
+
+
+def write_csv(path: Path, rows: list[dict[str, Any]], columns: tuple[str, ...] = COLUMNS
+              ) -> None:
     buf = io.StringIO()
-    writer = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    writer = csv.DictWriter(buf, fieldnames=columns, lineterminator="\n")
     writer.writeheader()
     for r in rows:
         writer.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
@@ -140,10 +185,12 @@ def heat_map(path: Path, rows: list[dict[str, Any]]) -> None:
 
 
 def write_summary(sweep: str | Path, names: list[str]) -> Path:
-    """Write ``readings.csv`` and ``readings.png`` into the sweep folder; returns the csv."""
+    """Write ``readings.csv``, ``gaps.csv`` and ``readings.png`` into the sweep folder;
+    returns the path of ``readings.csv``."""
     sweep = Path(sweep)
     rows = summarise(sweep, names)
     write_csv(sweep / "readings.csv", rows)
+    write_csv(sweep / "gaps.csv", method_gaps(sweep, names), GAP_COLUMNS)
     if rows:
         heat_map(sweep / "readings.png", rows)
     return sweep / "readings.csv"

@@ -54,6 +54,12 @@ def test_a_small_sweep_writes_its_summary(tmp_path):
     assert list(rows[0]) == list(COLUMNS) and len(rows) == 4
     assert {r["reading"] for r in rows} == {"literal", "sigmoid_slope"}
     assert (tmp_path / "readings.png").stat().st_size > 1000
+    with open(tmp_path / "gaps.csv") as f:
+        gaps = list(csv.DictReader(f))
+    assert [(g["reading"], g["measure"]) for g in gaps] == [
+        ("literal", "team_fitness"), ("literal", "cooperative_joins"),
+        ("sigmoid_slope", "team_fitness"), ("sigmoid_slope", "cooperative_joins")]
+    assert all(g["neat_from"] == g["reading"] for g in gaps)
     # the same run seeds under every reading
     seeds = {name: [s.seed for s in study.specs] for name, study in sweep.studies.items()}
     assert seeds["literal"] == seeds["sigmoid_slope"]
