@@ -41,7 +41,11 @@ RUN_KEYS: dict[str, tuple[int, int]] = {
     "eval_lifetimes": (1, 10_000),
     "max_robots": (1, 1_000),
     "checkpoint_every": (1, 100_000),
+    "reeval_lifetimes": (0, 10_000),
 }
+#: ``run`` keys a profile may leave out, and their value then: the fittest team is the best
+#: single team trial (:mod:`conevo.experiments.fittest`).
+RUN_DEFAULTS: dict[str, int] = {"reeval_lifetimes": 0}
 
 
 def profile_names() -> list[str]:
@@ -105,6 +109,9 @@ class RunConfig:
     eval_lifetimes: int
     max_robots: int
     checkpoint_every: int
+    #: Lifetimes on which each generation's best team is re-evaluated to pick the fittest
+    #: team; 0: the best single team trial (:mod:`conevo.experiments.fittest`).
+    reeval_lifetimes: int
     task: TaskParams
     algorithm: dict[str, Any]  # the cone2 or neat section, validated by the strategy
 
@@ -125,7 +132,7 @@ class RunConfig:
         try:
             return cls(method=d["method"], env=d["env"], seed=d["seed"], profile=d["profile"],
                        task=TaskParams.from_dict(d["task"]), algorithm=dict(d["algorithm"]),
-                       **{k: d["run"][k] for k in RUN_KEYS})
+                       **{k: {**RUN_DEFAULTS, **d["run"]}[k] for k in RUN_KEYS})
         except (KeyError, TypeError) as exc:
             raise ValueError(f"not a run configuration ({type(exc).__name__} {exc})") from None
 
@@ -141,7 +148,7 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     get_environment(env)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    run = profile["run"]
+    run = {**RUN_DEFAULTS, **profile["run"]}
     unknown = set(run) - set(RUN_KEYS)
     if unknown:
         raise ValueError(f"unknown run option {sorted(unknown)[0]!r} "

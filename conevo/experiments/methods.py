@@ -8,6 +8,9 @@ This is the only place where the task and the algorithms are joined:
 * NEAT (decisions H1, F5): a candidate is one genome, run as a homogeneous team of
   ``max_robots`` clones; it is credited with the team's selection fitness ``sum_p g_p``.
 
+Both methods' networks take their sigmoid slope from the task option ``sigmoid_slope`` when
+it is set, one value for both (decisions P1); unset, each keeps its own unit (D1, H6).
+
 Both see the same number of team trials per generation (decisions A10).
 """
 
@@ -115,11 +118,16 @@ class NeatMethod(Method):
         if section["pop_size"] != self.cfg.team_trials_per_generation:
             raise ValueError("neat.pop_size must equal run.team_trials_per_generation "
                              "(one team trial per genome, decisions A10)")
+        if "slope" in section:
+            raise ValueError("neat.slope is not an experiment option: task.sigmoid_slope "
+                             "sets the slope of both methods' networks")
         base = NEATConfig.paper(num_inputs=self.cfg.task.n_inputs, num_outputs=3)
         names = {f.name for f in dataclasses.fields(base)}
         unknown = sorted(set(section) - names)
         if unknown:
             raise ValueError(f"unknown neat option {unknown[0]!r}")
+        if self.cfg.task.sigmoid_slope is not None:
+            section["slope"] = self.cfg.task.sigmoid_slope
         return dataclasses.replace(base, **section)
 
     def make_strategy(self, seed: int | np.random.Generator) -> Strategy:

@@ -6,6 +6,11 @@ draws do not depend on how the run got there (a resume replays nothing)::
     strategy      SeedSequence([seed, 0])            (its state is checkpointed)
     scenes        SeedSequence([seed, 1, generation]) (3 lifetimes shared by all trials, A9)
     evaluation    SeedSequence([seed, 2])            (fresh lifetimes for the fittest team, Z3)
+    re-evaluation SeedSequence([seed, 4, generation]) (with run.reeval_lifetimes: the
+                                                      generation's best team, P4)
+
+(``[seed, 3]`` is the homogeneous control's, :mod:`conevo.experiments.controls`.) Which team
+is the fittest follows ``run.reeval_lifetimes`` (:mod:`conevo.experiments.fittest`).
 
 Files in the run folder: ``config.json``, ``metrics.csv`` (one row per generation),
 ``checkpoints/gen_NNNNNN.npz``, and at the end ``final.json`` and ``fittest_team.npz``. The
@@ -32,6 +37,7 @@ import numpy as np
 from conevo import __version__
 from conevo.experiments.checkpoints import checkpoint_path, newest_good, save_state
 from conevo.experiments.config import RunConfig
+from conevo.experiments.fittest import REEVALUATION_STREAM, Reevaluated, compact_team
 from conevo.experiments.folders import FolderLock, clear_leftovers, stray_files
 from conevo.experiments.methods import make_method
 from conevo.experiments.teamfile import load_team, save_team
@@ -224,10 +230,13 @@ class Run:
             start, rows = 0, []
             strategy = self.method.make_strategy(stream(cfg.seed, 0))
             counters = {"team_trials": 0, "robot_steps": 0, "wall_s": 0.0, "best_ever": None}
+            fittest = Reevaluated(cfg.reeval_lifetimes) if cfg.reeval_lifetimes else None
         else:
             start, state = found
             strategy = self.method.restore(state["strategy"])
             counters = state["counters"]
+            fittest = None if state["fittest"] is None \
+                else Reevaluated.from_state_dict(state["fittest"])
             rows = [r for r in read_metrics(metrics_path) if float(r["generation"]) <= start]
             if len(rows) != start:
                 raise ValueError(f"{metrics_path} lacks rows the checkpoint of generation "
@@ -237,7 +246,7 @@ class Run:
                                  f"{start} (its rows come from another run)")
         for generation in range(start, cfg.generations):
             tick = time.perf_counter()
-            rows.append(self._generation(strategy, generation, counters))
+            rows.append(self._generation(strategy, generation, counters, fittest))
             counters["wall_s"] += time.perf_counter() - tick
             rows[-1]["wall_s"] = round(counters["wall_s"], 3)
             write_metrics(metrics_path, rows)
@@ -246,12 +255,14 @@ class Run:
                 save_state(checkpoint_path(checkpoints, done),
                            {"generation": done, "run": cfg.fingerprint(),
                             "metrics": metrics_digest(rows),
-                            "strategy": strategy.state_dict(), "counters": counters})
+                            "strategy": strategy.state_dict(), "counters": counters,
+                            "fittest": None if fittest is None else fittest.state_dict()})
             if progress is not None:
                 progress(done, cfg.generations)
-        return self._finish(strategy, counters)
+        return self._finish(strategy, counters, fittest)
 
-    def _generation(self, strategy, generation: int, counters: dict[str, Any]) -> dict:
+    def _generation(self, strategy, generation: int, counters: dict[str, Any],
+                    fittest: Reevaluated | None) -> dict:
         cfg = self.cfg
         cands = strategy.ask()
         scen = draw_scenarios(cfg.task, self.env, cfg.max_robots, cfg.lifetimes,
@@ -261,8 +272,10 @@ class Run:
         credit = self.method.credit(outcome, cands)
         team = credit.sum(axis=1) if credit.ndim == 2 else credit
         team_size = self.method.team_size(strategy)
-        strategy.tell(credit)
         best = int(np.argmax(team))
+        if fittest is not None:
+            self._reevaluate(fittest, cands[best], generation)
+        strategy.tell(credit)
         coop = outcome.cooperative_joins().mean(axis=1)
         prev = counters["best_ever"]
         counters["best_ever"] = float(team[best]) if prev is None else max(prev, float(team[best]))
@@ -283,9 +296,19 @@ class Run:
             "robot_steps": counters["robot_steps"],
         }
 
-    def _finish(self, strategy, counters: dict[str, Any]) -> dict[str, Any]:
+    def _reevaluate(self, fittest: Reevaluated, trial, generation: int) -> None:
+        """Offer the generation's best team, re-evaluated on fresh lifetimes, to ``fittest``."""
+        nets, rows = compact_team(*self.method.team_of(trial))
+        out = evaluate_team(self.cfg, nets, rows, fittest.lifetimes,
+                            stream(self.cfg.seed, REEVALUATION_STREAM, generation))
+        value = float(out.selection_fitness()[0, : rows.size].sum())
+        fittest.offer(generation + 1, value, nets, rows, out.robot_steps())
+
+    def _finish(self, strategy, counters: dict[str, Any],
+                fittest: Reevaluated | None) -> dict[str, Any]:
         cfg = self.cfg
-        nets, rows = self.method.team_of(strategy.best())
+        nets, rows = self.method.team_of(strategy.best()) if fittest is None \
+            else fittest.team()
         out = evaluate_team(cfg, nets, rows, cfg.eval_lifetimes, stream(cfg.seed, 2))
         final = {
             "method": cfg.method, "env": cfg.env, "seed": cfg.seed, "profile": cfg.profile,
@@ -297,6 +320,8 @@ class Run:
             "best_selection_fitness": counters["best_ever"],
             **outcome_summary(out, int(rows.size)),
         }
+        if fittest is not None:
+            final["reevaluation"] = fittest.summary()
         save_team(self.folder / "fittest_team.npz", nets, rows, cfg.task)
         save_json(self.final_path, final)
         return final

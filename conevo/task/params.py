@@ -25,13 +25,16 @@ CHOICES: dict[str, tuple[str, ...]] = {
     "cooperator_credit": ("split", "full"),
 }
 
-#: Names of the 22 sensory inputs of decisions C1 (SI-0 .. SI-21), in input order.
 #: Largest iterations per lifetime and hidden neurons per controller (333 and 100 times the
 #: paper's 3000 and 10): beyond them a lifetime or a network is no longer a study of this task,
 #: and the engine's counters and the populations' memory would not hold.
 MAX_ITERATIONS = 1_000_000
 MAX_HIDDEN_NEURONS = 1_000
 
+#: Number options that may be left unset (``None``).
+UNSET_NUMBERS = ("sigmoid_slope",)
+
+#: Names of the 22 sensory inputs of decisions C1 (SI-0 .. SI-21), in input order.
 BASE_INPUT_NAMES: tuple[str, ...] = (
     *(f"block_{t}_{q}" for t in "ABC" for q in "NSEW"),
     "demand_A", "demand_B", "demand_C",
@@ -67,7 +70,10 @@ class TaskParams:
     # model readings (decisions N): each off in the literal reading
     hidden_bias: bool = False
     output_bias: bool = False
-    sigmoid_slope: float = 1.0
+    #: Slope of every hidden and output unit of both methods' controllers (the dense CONE-2
+    #: networks and the NEAT graphs); ``None``: each method's own unit, CONE-2's plain
+    #: logistic (1.0, decisions D1) and NEAT's steepened one (``NEATConfig.slope``, 4.9, H6).
+    sigmoid_slope: float | None = None
     motor_noise: float = 0.0
     walls: str = "clamp"
     wall_sensing: bool = False
@@ -79,11 +85,16 @@ class TaskParams:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            _check_type(f.name, getattr(self, f.name), f.default)
+            value = getattr(self, f.name)
+            if f.name in UNSET_NUMBERS:
+                if value is not None:
+                    _check_type(f.name, value, 1.0)
+            else:
+                _check_type(f.name, value, f.default)
         positive = ("arena_size", "robot_diameter", "block_size", "sensor_range", "d_max",
                     "zone_diameter", "min_observation_distance", "sigmoid_slope")
         for name in positive:
-            if not getattr(self, name) > 0:
+            if getattr(self, name) is not None and not getattr(self, name) > 0:
                 raise ValueError(f"task option {name} must be > 0, got {getattr(self, name)!r}")
         for name in ("grip_range", "motor_noise", "delivery_credit"):
             if getattr(self, name) < 0:
@@ -146,9 +157,13 @@ class TaskParams:
         return len(self.input_names)
 
     def network_layout(self) -> DenseLayout:
-        """The CONE-2 controller of this model (decisions D1 plus the bias/slope readings)."""
-        return DenseLayout(self.n_inputs, self.hidden_neurons, 3, self.hidden_bias,
-                           self.output_bias, slope=self.sigmoid_slope)
+        """The CONE-2 controller of this model (decisions D1 plus the bias/slope readings):
+        ``DenseLayout``'s plain logistic unless ``sigmoid_slope`` is set."""
+        layout = DenseLayout(self.n_inputs, self.hidden_neurons, 3, self.hidden_bias,
+                             self.output_bias)
+        if self.sigmoid_slope is None:
+            return layout
+        return dataclasses.replace(layout, slope=self.sigmoid_slope)
 
     # ------------------------------------------------------------------ construction
     def replace(self, **options: Any) -> TaskParams:

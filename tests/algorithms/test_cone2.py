@@ -1,6 +1,7 @@
 """CONE-2: team assembly, credit, growth by mutated copies, checkpoints (decisions G)."""
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -153,6 +154,15 @@ def test_one_population_is_esp_with_the_paper_operators():
     assert (cone.populations[0] == esp.neurons).all()
 
 
+def restored(cone: CONE2) -> CONE2:
+    """``cone`` rebuilt from its state, the non-array part through JSON as a checkpoint file
+    stores it."""
+    state = cone.state_dict()
+    plain = {k: v for k, v in state.items() if not isinstance(v, np.ndarray)}
+    return CONE2.from_state_dict({**json.loads(json.dumps(plain)),
+                                  **{k: v for k, v in state.items() if isinstance(v, np.ndarray)}})
+
+
 def test_same_seed_same_run_and_checkpoint_continues_exactly():
     cfg = CONE2Config.paper(**SMALL)
 
@@ -167,11 +177,7 @@ def test_same_seed_same_run_and_checkpoint_continues_exactly():
     a = run(CONE2(cfg, seed=9), 25)
     b = run(CONE2(cfg, seed=9), 11)
     b.ask()
-    state = b.state_dict()
-    plain = {k: v for k, v in state.items() if not isinstance(v, np.ndarray)}
-    restored = {**json.loads(json.dumps(plain)),
-                **{k: v for k, v in state.items() if isinstance(v, np.ndarray)}}
-    c = run(CONE2.from_state_dict(restored), 14)
+    c = run(restored(b), 14)
     run(b, 14)
     assert a.team_size > 1  # the run grew, so the checkpoint covers growth too
     for other in (b, c):
@@ -185,3 +191,47 @@ def test_tell_wants_one_fitness_per_robot():
     cone = CONE2(CONE2Config.paper(initial_populations=2, **SMALL), seed=0)
     with pytest.raises(ValueError, match=r"\(40, 2\)"):
         cone.tell(np.zeros(80))
+
+
+def test_keep_elites_carries_each_sub_populations_best_neurons_over_unchanged():
+    """ESP-style elitism (decisions P2): with ``keep_elites`` the E = 20 % best neurons of every
+    sub-population of every population survive breeding as they were; without it, none does
+    (every gene of every child is a cut of two elites, then mutated)."""
+    for keep in (True, False):
+        cone = CONE2(CONE2Config.paper(initial_populations=2, keep_elites=keep, **SMALL),
+                     seed=11)
+        cand = cone.ask()
+        before, picks = cone.populations, cone._picks
+        fitness = np.sin(np.arange(cand.members.size)).reshape(cand.members.shape)
+        neuron_fit = credit_neurons(picks, fitness, "individual", 20)
+        cone.tell(fitness)
+        after = cone.populations
+        for p in range(2):
+            for h in range(3):
+                elites = before[p, h, np.argsort(-neuron_fit[p, h], kind="stable")[:4]]
+                survived = [(after[p, h] == e).all(axis=1).any() for e in elites]
+                assert all(survived) if keep else not any(survived)
+                if keep:
+                    assert (after[p, h, :4] == elites).all()
+
+
+def test_elites_and_bursts_continue_exactly_from_a_checkpoint():
+    """Both ESP options on, through growth to the cap and bursts there: a checkpoint taken
+    between ``ask`` and ``tell`` continues bit for bit."""
+    cfg = CONE2Config.paper(max_populations=2, keep_elites=True,
+                            delta_on_stagnation_at_max=True, **SMALL)
+    assert CONE2Config.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
+
+    def run(cone, generations):
+        for _ in range(generations):
+            constant(cone, 1)
+        return cone
+
+    a = run(CONE2(cfg, seed=12), 20)
+    b = run(CONE2(cfg, seed=12), 9)
+    b.ask()
+    c = run(restored(b), 11)
+    assert a.team_size == 2 and a.stagnation < 5  # at the cap, bursting every 5 generations
+    assert (c.populations == a.populations).all() and c.generation == 20
+    no_bursts = replace(cfg, delta_on_stagnation_at_max=False)
+    assert not np.array_equal(run(CONE2(no_bursts, seed=12), 20).populations, a.populations)

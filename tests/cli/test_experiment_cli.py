@@ -21,3 +21,25 @@ def test_bad_algorithm_options_are_one_line_with_exit_code_2(conevo, tmp_path, i
         assert code == 2, err
         assert len(err.strip().splitlines()) == 1 and culprit in err
     assert not (tmp_path / "run").exists() or not any((tmp_path / "run").iterdir())
+
+
+@pytest.mark.parametrize("items, culprit", [
+    (["task.sigmoid_slope=steep"], "sigmoid_slope"),
+    (["task.sigmoid_slope=0"], "sigmoid_slope"),
+    (["neat.slope=1.0"], "neat.slope"),
+    (["reeval_lifetimes=-1"], "reeval_lifetimes"),
+    (["reeval_lifetimes=2.5"], "reeval_lifetimes"),
+    (["cone2.keep_elites=often"], "keep_elites"),
+    (["cone2.keep_elites=true", "cone2.replacement=bottom"], "keep_elites"),
+    (["cone2.keep_elites=1"], "keep_elites"),
+    (["cone2.delta_on_stagnation_at_max=2"], "delta_on_stagnation_at_max"),
+])
+def test_bad_fairness_options_are_one_line_with_exit_code_2(conevo, tmp_path, items, culprit):
+    """The options of a fair comparison (decisions P1-P4), refused for both methods' runs."""
+    sets = [arg for item in items for arg in ("--set", item)]
+    for method in ("cone2", "neat"):
+        code, out, err = conevo("evolve", "--method", method, "--env", "1", "--out",
+                                tmp_path / method, "--profile", "smoke", *sets)
+        assert code == 2, err
+        assert len(err.strip().splitlines()) == 1 and culprit in err
+        assert not (tmp_path / method).exists()

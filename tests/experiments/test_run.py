@@ -1,34 +1,23 @@
 """Runs: files, determinism, and resuming after a crash gives the same results bit for bit."""
 
-import csv
-import json
 import os
 import signal
 import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
+from conevo.experiments.checkpoints import load_state
 from conevo.experiments.config import apply_overrides, load_profile, resolve
-from conevo.experiments.run import CLOCK_COLUMNS, Run
+from conevo.experiments.run import Run
+from tests.experiments.runfiles import final, metrics
 
 
 def config(method="cone2", generations=6, **extra):
     overrides = {"generations": generations, "checkpoint_every": 2, **extra}
     return resolve(apply_overrides(load_profile("smoke"), overrides), method, 1, 5)
-
-
-def metrics(folder):
-    with open(folder / "metrics.csv") as f:
-        return [{k: v for k, v in row.items() if k not in CLOCK_COLUMNS}
-                for row in csv.DictReader(f)]
-
-
-def final(folder):
-    data = json.loads((folder / "final.json").read_text())
-    data.pop("wall_s")
-    return data
 
 
 @pytest.mark.parametrize("method", ["cone2", "neat"])
@@ -47,16 +36,38 @@ def test_a_run_writes_its_files_and_repeats_exactly(tmp_path, method):
     assert result["evaluations"] == 6 * 8
 
 
-def test_resuming_from_a_checkpoint_continues_exactly(tmp_path):
+@pytest.mark.parametrize("options", [
+    {},
+    # ESP's elitism and, once the team has its 3 robots (generation 3), a burst at every
+    # stagnant generation (decisions P2, P3)
+    {"cone2.keep_elites": True, "cone2.delta_on_stagnation_at_max": True},
+    {"reeval_lifetimes": 2},  # decisions P4
+], ids=["defaults", "esp-options", "reevaluation"])
+def test_resuming_from_a_checkpoint_continues_exactly(tmp_path, options):
     whole, part = tmp_path / "whole", tmp_path / "part"
-    Run(config(generations=6), whole).execute()
-    Run(config(generations=6), part).execute()
+    Run(config(generations=6, **options), whole).execute()
+    Run(config(generations=6, **options), part).execute()
     # pretend the run died after generation 3: only the generation-2 checkpoint is usable
     (part / "final.json").unlink()
     for name in ("gen_000004.npz", "gen_000006.npz"):
         (part / "checkpoints" / name).unlink()
-    Run(config(generations=6), part).execute(resume=True)
+    Run(config(generations=6, **options), part).execute(resume=True)
     assert metrics(part) == metrics(whole) and final(part) == final(whole)
+
+
+def test_the_esp_options_reach_the_run_and_change_it(tmp_path):
+    """``--set cone2.keep_elites=true`` and ``cone2.delta_on_stagnation_at_max=true`` reach the
+    strategy a run checkpoints, and change what it evolves."""
+    options = {"cone2.keep_elites": True, "cone2.delta_on_stagnation_at_max": True}
+    folders = {}
+    for name, extra in (("plain", {}), ("esp", options)):
+        folders[name] = tmp_path / name
+        Run(config(generations=6, **extra), folders[name]).execute()
+    state = load_state(folders["esp"] / "checkpoints" / "gen_000006.npz")["strategy"]
+    assert state["config"]["breeding"]["keep_elites"] is True
+    assert state["config"]["delta_on_stagnation_at_max"] is True
+    plain = load_state(folders["plain"] / "checkpoints" / "gen_000006.npz")["strategy"]
+    assert not np.array_equal(state["populations"], plain["populations"])
 
 
 def test_a_damaged_checkpoint_is_named_and_the_previous_one_used(tmp_path, capsys):

@@ -34,3 +34,15 @@ def test_options_override_a_preset():
 def test_bad_options_name_the_culprit(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_sigmoid_slope_unset_leaves_the_dense_network_its_logistic():
+    """Unset, CONE-2's layout keeps D1's plain logistic; set, it takes the value (which NEAT's
+    graphs take too: tests/experiments/test_neuron_model.py)."""
+    assert TaskParams().sigmoid_slope is None
+    assert TaskParams().network_layout().slope == 1.0
+    assert TaskParams(sigmoid_slope=4.9).network_layout().slope == 4.9
+    for p in (TaskParams(), TaskParams(sigmoid_slope=2)):
+        assert TaskParams.from_dict(p.to_dict()) == p
+    with pytest.raises(ValueError, match="sigmoid_slope must be a finite number"):
+        TaskParams(sigmoid_slope="4.9")
