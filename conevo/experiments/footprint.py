@@ -1,7 +1,8 @@
 """The memory a run will need, estimated from its configuration before it starts.
 
 A run's large allocations are the engine batches (:func:`conevo.task.sizes.batch_bytes`) of a
-generation, of the final evaluation and of the random-floor control, and the method's own
+generation (with the re-evaluation of its best team, ``run.reeval_lifetimes``), of the final
+evaluation and of the random-floor control, and the method's own
 arrays, held throughout the run: CONE-2's populations and the controllers it assembles for
 every team trial, NEAT's genomes and their packed graphs. Teams are counted at their largest.
 :func:`check_run_fits` refuses a configuration whose largest step exceeds the memory of this
@@ -44,10 +45,14 @@ def run_needs(cfg: RunConfig, algorithm) -> list[dict[str, int]]:
         candidates = NUMBER * trials * 2 * links  # the packed graphs of the generation
         method = ("NEAT's genomes: team_trials_per_generation",
                   trials * (NUMBER * 5 * links + GENOME_OVERHEAD))
+    generation = {"a generation: team_trials_per_generation x lifetimes x max_robots":
+                  batch_bytes(env, trials, cfg.lifetimes, robots, team) + candidates,
+                  method[0]: method[1]}
+    if cfg.reeval_lifetimes:  # its best team runs again while the generation's batch lives
+        generation["the re-evaluation: reeval_lifetimes x max_robots"] = batch_bytes(
+            env, 1, cfg.reeval_lifetimes, robots, team)
     return [
-        {"a generation: team_trials_per_generation x lifetimes x max_robots":
-            batch_bytes(env, trials, cfg.lifetimes, robots, team) + candidates,
-         method[0]: method[1]},
+        generation,
         {"the final evaluation: eval_lifetimes x max_robots":
             batch_bytes(env, 1, cfg.eval_lifetimes, robots, team),
          method[0]: method[1]},

@@ -58,6 +58,18 @@ def test_the_memory_check_names_the_step_that_cannot_fit(monkeypatch, conevo, tm
     assert not (tmp_path / "out").exists()
 
 
+def test_the_memory_check_counts_the_reevaluation(monkeypatch, conevo, tmp_path):
+    """``run.reeval_lifetimes`` runs a team beside the generation's batch (decisions P4)."""
+    monkeypatch.setattr("conevo.task.sizes.memory_limit", lambda: 2**26)  # 64 MiB
+    argv = ["evolve", "--method", "neat", "--env", "1", "--profile", "smoke",
+            "--set", "max_robots=100", "--out", tmp_path / "out"]
+    code, _, err = conevo(*argv, "--set", "reeval_lifetimes=10000")
+    assert code == 2 and one_line(err, "most of it for the re-evaluation: reeval_lifetimes")
+    assert not (tmp_path / "out").exists()
+    code, _, err = conevo(*argv, "--set", "reeval_lifetimes=10", "--set", "generations=1")
+    assert code == 0, err
+
+
 @pytest.mark.parametrize("method", ["cone2", "neat"])
 def test_the_paper_protocol_needs_little_memory(method):
     cfg = resolve(load_profile("paper"), method, 3, 0)
