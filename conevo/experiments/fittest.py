@@ -53,14 +53,15 @@ class Reevaluated:
 
     def offer(self, generation: int, fitness: float, nets: DenseNets | GraphNets,
               rows: np.ndarray, robot_steps: int) -> bool:
-        """Record one re-evaluated team (its mean ``fitness``); keep it if it beats the best
+        """Record one re-evaluated team (``nets`` and each robot's row, as
+        :func:`compact_team` gives them; its mean ``fitness``); keep it if it beats the best
         so far. Returns whether it was kept."""
         self.teams += 1
         self.robot_steps += int(robot_steps)
         if self.fitness is not None and not fitness > self.fitness:
             return False
         self.fitness, self.generation = float(fitness), int(generation)
-        self.nets, self.rows = compact_team(nets, rows)
+        self.nets, self.rows = nets, np.asarray(rows, np.int64)
         return True
 
     def team(self) -> tuple[DenseNets | GraphNets, np.ndarray]:

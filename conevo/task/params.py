@@ -72,7 +72,7 @@ class TaskParams:
     output_bias: bool = False
     #: Slope of every hidden and output unit of both methods' controllers (the dense CONE-2
     #: networks and the NEAT graphs); ``None``: each method's own unit, CONE-2's plain
-    #: logistic (1.0, decisions D1) and NEAT's steepened one (``NEATConfig.slope``, 4.9, H6).
+    #: logistic (1.0, decisions D1) and NEAT's steepened one (4.9, H6).
     sigmoid_slope: float | None = None
     motor_noise: float = 0.0
     walls: str = "clamp"
