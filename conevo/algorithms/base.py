@@ -10,9 +10,9 @@ somebody evaluates them, and it is told their fitness::
         strategy.tell(fitness)
 
 ``Candidates`` carries the whole generation as one batch of :mod:`conevo.networks` arrays
-(``nets``) and, per candidate, the rows of that batch it is made of (``members``): one row for
+(``nets``) and, per candidate, the rows of that batch it is made of (``rows``): one row for
 NEAT and ESP, one per robot for a CONE-2 team. A batch evaluator runs ``nets`` and reads
-``members``; a simple one calls ``candidates[i].network()``.
+``rows``; a simple one calls ``candidates[i].network()``.
 
 ``state_dict()`` returns only JSON scalars, lists, dicts and NumPy arrays (no pickles) and
 includes the random generator's state, so ``from_state_dict(state_dict())`` continues
@@ -56,31 +56,31 @@ class Candidate:
 
 @dataclass(frozen=True)
 class Candidates(Sequence):
-    """A generation: ``nets`` holds every distinct network, ``members [n, team]`` their rows,
-    and ``groups [n]``, where the strategy has them, the group (NEAT: species id) of each
-    candidate, for evaluators that treat groups alike (NEAT C++'s pole test)."""
+    """A generation: ``nets`` holds every distinct network, ``rows [n, team]`` the rows of
+    each candidate, and ``groups [n]``, where the strategy has them, the group (NEAT: species
+    id) of each candidate, for evaluators that treat groups alike (NEAT C++'s pole test)."""
 
     nets: Nets
-    members: np.ndarray
+    rows: np.ndarray
     groups: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        if self.members.ndim != 2 or (self.members.size and self.members.max() >= self.nets.size):
-            raise ValueError("members must be [candidates, team] rows of nets")
-        if self.groups is not None and self.groups.shape != self.members.shape[:1]:
+        if self.rows.ndim != 2 or (self.rows.size and self.rows.max() >= self.nets.size):
+            raise ValueError("rows must be [candidates, team] rows of nets")
+        if self.groups is not None and self.groups.shape != self.rows.shape[:1]:
             raise ValueError("groups must hold one label per candidate")
 
     def __len__(self) -> int:
-        return int(self.members.shape[0])
+        return int(self.rows.shape[0])
 
     def __getitem__(self, i):  # type: ignore[override]
         if isinstance(i, slice):
             return [self[j] for j in range(*i.indices(len(self)))]
-        return Candidate(self.nets, self.members[i])
+        return Candidate(self.nets, self.rows[i])
 
     @property
     def team_size(self) -> int:
-        return int(self.members.shape[1])
+        return int(self.rows.shape[1])
 
 
 class Strategy(ABC):

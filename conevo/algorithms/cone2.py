@@ -44,12 +44,6 @@ from conevo.algorithms.esp import (
     Breeding,
     breed,
     burst,
-    check_bool,
-    check_choice,
-    check_int,
-    check_positive,
-    check_probability,
-    fail_field,
     init_neurons,
     mutate_genes,
     neuron_fitness,
@@ -57,6 +51,14 @@ from conevo.algorithms.esp import (
     split_overrides,
 )
 from conevo.networks import DenseLayout
+from conevo.validation import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_positive,
+    check_probability,
+    fail_field,
+)
 
 #: A generation's best team improves on the best so far only by more than this (G4).
 IMPROVEMENT = 1e-9
@@ -129,7 +131,7 @@ class CONE2(Strategy):
     """CONE-2 as an ask/tell strategy: candidates are teams, one controller per population.
 
     ``ask()`` returns ``Candidates`` with ``nets`` holding ``trials x team_size`` controllers
-    (row ``t * team_size + p`` is robot p of team t) and ``members [trials, team_size]``;
+    (row ``t * team_size + p`` is robot p of team t) and ``rows [trials, team_size]``;
     ``tell(fitness)`` takes ``fitness [trials, team_size]``, one value per robot of each team.
     """
 
@@ -195,8 +197,8 @@ class CONE2(Strategy):
         cand = self.ask()
         cfg = self.config
         f = np.asarray(fitness, dtype=np.float64)
-        if f.shape != cand.members.shape or not np.isfinite(f).all():
-            raise ValueError(f"tell expects finite fitness shaped {cand.members.shape} "
+        if f.shape != cand.rows.shape or not np.isfinite(f).all():
+            raise ValueError(f"tell expects finite fitness shaped {cand.rows.shape} "
                              f"(trials, robots), got {np.shape(fitness)}")
         p, h, n = self.team_size, cfg.layout.n_hidden, cfg.subpop_size
         team = f.sum(axis=1)

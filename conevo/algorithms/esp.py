@@ -44,47 +44,19 @@ from conevo.algorithms.base import (
     rng_state,
 )
 from conevo.networks import DenseLayout
+from conevo.validation import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_positive,
+    check_probability,
+    fail_field,
+    is_int,
+    is_real,
+)
 
 #: Weight given to the context link from a newly added hidden unit (Gomez's ``addConnection``).
 NEW_CONTEXT_WEIGHT = 1.0
-
-
-def fail_field(owner: str, name: str, value: Any, need: str) -> None:
-    """Raise the ValueError of an invalid configuration field, naming it."""
-    raise ValueError(f"{owner}.{name} must be {need}, got {value!r}")
-
-
-def is_int(value: Any) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
-
-
-def is_real(value: Any) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
-
-
-def check_int(owner: str, name: str, value: Any, minimum: int = 1) -> None:
-    if not is_int(value) or value < minimum:
-        fail_field(owner, name, value, f"an integer >= {minimum}")
-
-
-def check_positive(owner: str, name: str, value: Any) -> None:
-    if not is_real(value) or not np.isfinite(value) or value <= 0:
-        fail_field(owner, name, value, "a positive finite number")
-
-
-def check_probability(owner: str, name: str, value: Any) -> None:
-    if not is_real(value) or not 0.0 <= value <= 1.0:
-        fail_field(owner, name, value, "a probability in [0, 1]")
-
-
-def check_bool(owner: str, name: str, value: Any) -> None:
-    if not isinstance(value, bool):
-        fail_field(owner, name, value, "a bool")
-
-
-def check_choice(owner: str, name: str, value: Any, options: tuple[str, ...]) -> None:
-    if value not in options:
-        fail_field(owner, name, value, "one of " + ", ".join(repr(o) for o in options))
 
 
 @dataclass(frozen=True)

@@ -76,6 +76,16 @@ from conevo.algorithms.neat_genome import (
     unpack,
 )
 from conevo.networks import GraphNets
+from conevo.validation import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_positive,
+    check_probability,
+    is_finite,
+    is_real,
+    require,
+)
 
 _PROBABILITIES = (
     "survival_threshold", "mutate_only_prob", "mate_only_prob", "interspecies_prob",
@@ -135,52 +145,37 @@ class NEATConfig:
     slope: float = 4.9                    # H6/J: steepened sigmoid 1/(1+exp(-4.9x))
 
     def __post_init__(self) -> None:
-        def check(ok: bool, name: str, what: str) -> None:
-            if not ok:
-                raise ValueError(f"NEATConfig.{name} {what}, got {getattr(self, name)!r}")
-
+        owner = "NEATConfig"
         for name in ("num_inputs", "num_outputs", "dropoff_age"):
-            check(_is_int(getattr(self, name)) and getattr(self, name) >= 1, name,
-                  "must be a positive integer")
-        check(_is_int(self.pop_size) and self.pop_size >= 2, "pop_size",
-              "must be an integer >= 2")
-        check(_is_int(self.elitism_min_size) and self.elitism_min_size >= 0, "elitism_min_size",
-              "must be a non-negative integer")
+            check_int(owner, name, getattr(self, name))
+        check_int(owner, "pop_size", self.pop_size, 2)
+        check_int(owner, "elitism_min_size", self.elitism_min_size, 0)
         for name in ("initial_sensors", "target_species", "population_dropoff_age"):
-            value = getattr(self, name)
-            check(value is None or (_is_int(value) and value >= 1), name,
-                  "must be None or a positive integer")
+            if getattr(self, name) is not None:
+                check_int(owner, name, getattr(self, name))
         if self.initial_sensors is not None:
-            check(self.initial_sensors <= self.num_inputs, "initial_sensors",
-                  f"must be at most num_inputs ({self.num_inputs})")
+            require(self.initial_sensors <= self.num_inputs, owner, "initial_sensors",
+                    self.initial_sensors, f"at most num_inputs ({self.num_inputs})")
         for name in _PROBABILITIES:
-            value = getattr(self, name)
-            check(_is_real(value) and 0.0 <= value <= 1.0, name, "must be a probability in [0, 1]")
+            check_probability(owner, name, getattr(self, name))
         for name in ("initial_weight_range", "excess_coeff", "disjoint_coeff", "weight_coeff",
                      "threshold_step", "threshold_min", "weight_power", "slope"):
             value = getattr(self, name)
-            check(_is_real(value) and value >= 0.0 and math.isfinite(value), name,
-                  "must be a finite number >= 0")
-        check(_is_real(self.compatibility_threshold) and self.compatibility_threshold > 0.0
-              and math.isfinite(self.compatibility_threshold),
-              "compatibility_threshold", "must be a finite number > 0")
-        check(self.split_choice in ("uniform", "oldest"), "split_choice",
-              "must be 'uniform' or 'oldest'")
-        check(self.weight_noise in ("cauchy", "uniform"), "weight_noise",
-              "must be 'cauchy' or 'uniform'")
-        check(self.weight_scheme in WEIGHT_SCHEMES, "weight_scheme",
-              "must be " + " or ".join(repr(x) for x in WEIGHT_SCHEMES))
-        check(self.elitism_by in ("members", "offspring"), "elitism_by",
-              "must be 'members' or 'offspring'")
-        check(self.weight_noise == "uniform" or (_is_real(self.weight_noise_cap)
-                                                 and self.weight_noise_cap > 0.0),
-              "weight_noise_cap", "must be a number > 0 for Cauchy noise")
-        check(self.weight_noise == "uniform" or self.weight_power > 0.0, "weight_power",
-              "must be > 0 for Cauchy noise")
-        check(self.weight_clip is None or (_is_real(self.weight_clip) and self.weight_clip > 0),
-              "weight_clip", "must be None or a number > 0")
+            require(is_finite(value) and value >= 0.0, owner, name, value, "a finite number >= 0")
+        check_positive(owner, "compatibility_threshold", self.compatibility_threshold)
+        check_choice(owner, "split_choice", self.split_choice, ("uniform", "oldest"))
+        check_choice(owner, "weight_noise", self.weight_noise, ("cauchy", "uniform"))
+        check_choice(owner, "weight_scheme", self.weight_scheme, WEIGHT_SCHEMES)
+        check_choice(owner, "elitism_by", self.elitism_by, ("members", "offspring"))
+        if self.weight_noise == "cauchy":
+            require(is_real(self.weight_noise_cap) and self.weight_noise_cap > 0.0, owner,
+                    "weight_noise_cap", self.weight_noise_cap, "a number > 0 for Cauchy noise")
+            require(self.weight_power > 0.0, owner, "weight_power", self.weight_power,
+                    "> 0 for Cauchy noise")
+        require(self.weight_clip is None or (is_real(self.weight_clip) and self.weight_clip > 0),
+                owner, "weight_clip", self.weight_clip, "None or a number > 0")
         for name in ("structural_exclusive", "picked_enabled"):
-            check(isinstance(getattr(self, name), bool), name, "must be a bool")
+            check_bool(owner, name, getattr(self, name))
 
     @classmethod
     def paper(cls, num_inputs: int = 22, num_outputs: int = 3) -> NEATConfig:
@@ -234,14 +229,6 @@ class NEATConfig:
             toggle_enable_prob=0.1,                          # mutate_toggle_enable_prob 0.1
             reenable_prob=0.05,                              # mutate_gene_reenable_prob 0.05
         )
-
-
-def _is_int(x: Any) -> bool:
-    return isinstance(x, (int, np.integer)) and not isinstance(x, bool)
-
-
-def _is_real(x: Any) -> bool:
-    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
 
 
 @dataclass

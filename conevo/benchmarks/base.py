@@ -22,9 +22,10 @@ from typing import Any
 import numpy as np
 
 from conevo.algorithms.base import Candidate, Candidates, Strategy
-from conevo.algorithms.esp import ESP, Breeding, ESPConfig, is_int
+from conevo.algorithms.esp import ESP, Breeding, ESPConfig
 from conevo.algorithms.neat import NEAT, NEATConfig
 from conevo.networks import DenseLayout
+from conevo.validation import is_int
 
 
 @dataclass
@@ -84,9 +85,18 @@ class BenchmarkTask(ABC):
         raise ValueError(f"{self.name}: unknown algorithm {algo!r} (expected 'neat' or 'esp')")
 
 
+def preset_keys() -> dict[str, frozenset[str]]:
+    """The fields an override may change in each algorithm's preset: NEATConfig's; ESPConfig's
+    and Breeding's (less the network layout, which the benchmark sets)."""
+    esp = ({f.name for f in dataclasses.fields(ESPConfig)} - {"layout", "breeding"}
+           | {f.name for f in dataclasses.fields(Breeding)})
+    return {"neat": frozenset(f.name for f in dataclasses.fields(NEATConfig)),
+            "esp": frozenset(esp)}
+
+
 def neat_preset(base: NEATConfig, overrides: dict[str, Any]) -> NEATConfig:
     """``base`` with ``overrides`` (NEATConfig fields; an unknown name is a ValueError)."""
-    check_names(overrides, {f.name for f in dataclasses.fields(NEATConfig)}, "neat")
+    check_names(overrides, preset_keys()["neat"], "neat")
     return dataclasses.replace(base, **overrides)
 
 
@@ -94,13 +104,11 @@ def esp_preset(layout: DenseLayout, overrides: dict[str, Any], **preset: Any) ->
     """``ESPConfig.gomez(layout, **preset)`` with ``overrides`` (ESPConfig or Breeding fields;
     an unknown name is a ValueError). A changed ``subpop_size`` keeps Gomez's 10 trials per
     neuron unless ``trials_per_generation`` is given too."""
-    known = ({f.name for f in dataclasses.fields(ESPConfig)} - {"layout", "breeding"}
-             | {f.name for f in dataclasses.fields(Breeding)})
-    check_names(overrides, known, "esp")
+    check_names(overrides, preset_keys()["esp"], "esp")
     return ESPConfig.gomez(layout, **{**preset, **overrides})
 
 
-def check_names(overrides: dict[str, Any], known: set[str], section: str) -> None:
+def check_names(overrides: dict[str, Any], known: frozenset[str], section: str) -> None:
     """Raise a ValueError naming the first override that is not a field of ``section``."""
     unknown = sorted(set(overrides) - known)
     if unknown:

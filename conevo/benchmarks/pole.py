@@ -32,7 +32,7 @@ import numba
 import numpy as np
 
 from conevo.algorithms.base import Candidate, Candidates
-from conevo.algorithms.esp import ESPConfig, is_real
+from conevo.algorithms.esp import ESPConfig
 from conevo.algorithms.neat import NEATConfig
 from conevo.benchmarks.base import BenchmarkTask, Evaluation, esp_preset, neat_preset
 from conevo.networks import (
@@ -42,6 +42,7 @@ from conevo.networks import (
     dense_forward_team,
     graph_forward_row,
 )
+from conevo.validation import is_real
 
 GRAVITY = -9.8
 MASS_CART = 1.0
@@ -260,7 +261,7 @@ class _DoublePole(BenchmarkTask):
         if candidates.team_size != 1:
             raise ValueError(f"{self.name} evaluates single networks, got teams of "
                              f"{candidates.team_size}")
-        return candidates.nets, candidates.members[:, 0]
+        return candidates.nets, candidates.rows[:, 0]
 
     def simulate(self, nets: DenseNets | GraphNets, starts: np.ndarray, max_steps: int,
                  net_of: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -19,8 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from conevo.benchmarks.base import BenchmarkTask
+from conevo.benchmarks.base import BenchmarkTask, preset_keys
 from conevo.networks import GraphNets
+from conevo.overrides import split_sections
+from conevo.validation import check_int_option
 
 #: Task name -> "module:class" of its BenchmarkTask (imported on first use).
 TASKS = {
@@ -50,15 +52,20 @@ PUBLISHED: dict[tuple[str, str], dict[str, Any]] = {
 }
 
 
-def make_task(name: str, options: dict[str, Any] | None = None) -> BenchmarkTask:
-    """The benchmark task registered as ``name``, built with ``options`` (its keywords)."""
+def task_class(name: str) -> type[BenchmarkTask]:
+    """The class of the benchmark task registered as ``name``."""
     if name not in TASKS:
         raise ValueError(f"unknown benchmark {name!r} (expected one of {', '.join(TASKS)})")
     module, cls_name = TASKS[name].split(":")
     try:
-        cls = getattr(importlib.import_module(module), cls_name)
+        return getattr(importlib.import_module(module), cls_name)
     except (ImportError, AttributeError) as exc:
         raise ValueError(f"benchmark {name!r} is not available: {exc}") from exc
+
+
+def make_task(name: str, options: dict[str, Any] | None = None) -> BenchmarkTask:
+    """The benchmark task registered as ``name``, built with ``options`` (its keywords)."""
+    cls = task_class(name)
     options = options or {}
     known = set(inspect.signature(cls).parameters)
     unknown = sorted(set(options) - known)
@@ -66,6 +73,23 @@ def make_task(name: str, options: dict[str, Any] | None = None) -> BenchmarkTask
         raise ValueError(f"unknown {name} task option {unknown[0]!r}"
                          + (f" (options: {', '.join(sorted(known))})" if known else ""))
     return cls(**options)
+
+
+def split_settings(task_name: str, algo: str, settings: dict[str, Any]
+                   ) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``--set`` values in the grammar of :mod:`conevo.overrides` (``neat.FIELD``,
+    ``esp.FIELD``, ``task.OPTION`` or a bare key) as (overrides of ``algo``'s preset, task
+    options); a field of the algorithm not run is refused."""
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algorithm {algo!r} (expected one of {', '.join(ALGOS)})")
+    task_keys = frozenset(inspect.signature(task_class(task_name)).parameters)
+    keys = {**preset_keys(), "task": task_keys}
+    sections = split_sections(settings, keys)
+    for other in ALGOS:
+        if other != algo and sections[other]:
+            raise ValueError(f"{other}.{next(iter(sections[other]))}: {other} options need "
+                             f"--algo {other}")
+    return sections[algo], sections["task"]
 
 
 @dataclass
@@ -98,7 +122,7 @@ def run_once(task: BenchmarkTask, algo: str, seed: int,
             solved = np.flatnonzero(ev.solved)
             i = int(solved[np.argmax(ev.fitness[solved])])
             winner = task.winner_stats(candidates[i])
-            hidden, links = graph_size(candidates.nets, int(candidates.members[i, 0]))
+            hidden, links = graph_size(candidates.nets, int(candidates.rows[i, 0]))
             return RunResult(seed, True, evaluations, generations, time.perf_counter() - start,
                              hidden, links, winner)
         strategy.tell(ev.fitness)
@@ -129,10 +153,8 @@ def benchmark(task_name: str, algo: str, runs: int, seed: int = 0,
     options; both are recorded in the result."""
     if algo not in ALGOS:
         raise ValueError(f"unknown algorithm {algo!r} (expected one of {', '.join(ALGOS)})")
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise ValueError(f"runs must be a positive integer, got {runs!r}")
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    check_int_option("runs", runs)
+    check_int_option("seed", seed, 0)
     task = make_task(task_name, task_options)
     _warm_up(task, algo, overrides)
     results = []

@@ -111,7 +111,7 @@ class XOR(BenchmarkTask):
         if candidates.team_size != 1:
             raise ValueError("XOR evaluates single networks, not teams")
         fitness, solved = evaluate_nets(candidates.nets)
-        rows = candidates.members[:, 0]
+        rows = candidates.rows[:, 0]
         return Evaluation(fitness[rows], solved[rows], len(candidates))
 
     def neat_config(self, **overrides: Any) -> NEATConfig:

@@ -1,7 +1,8 @@
 """The ``conevo`` command: parses, validates, and calls one function per subcommand.
 
 Each module listed in ``COMMAND_MODULES`` adds its subcommands with ``register(subparsers)``;
-a subcommand's handler takes the parsed arguments and returns an exit code. A user's mistake
+a subcommand's handler, ``cmd_NAME``, takes the parsed arguments, calls the one library
+function that does the work, prints what it returns and returns an exit code. A user's mistake
 (bad option, impossible value, unreadable file) is one line on stderr and exit code 2, and so
 is an operating-system error (a full disk, a read-only folder), naming the file.
 """
@@ -16,8 +17,9 @@ import sys
 COMMAND_MODULES = (
     "conevo.cli.task_commands",
     "conevo.cli.experiment_commands",
-    "conevo.cli.benchmark_commands",
     "conevo.cli.analysis_commands",
+    "conevo.cli.speed_commands",
+    "conevo.cli.benchmark_commands",
 )
 
 

@@ -1,4 +1,6 @@
-"""``conevo benchmark``: the classic benchmarks (XOR, double pole balancing) for NEAT and ESP."""
+"""``conevo benchmark``: the classic benchmarks (XOR, double pole balancing) for NEAT and ESP:
+how many evaluations each needs against the published figures (the speed of conevo itself is
+``conevo speed``)."""
 
 from __future__ import annotations
 
@@ -7,8 +9,16 @@ import json
 import sys
 from typing import Any
 
-from conevo.benchmarks.runner import ALGOS, DEFAULT_RUNS, TASKS, RunResult, benchmark
+from conevo.benchmarks.runner import (
+    ALGOS,
+    DEFAULT_RUNS,
+    TASKS,
+    RunResult,
+    benchmark,
+    split_settings,
+)
 from conevo.cli.options import parse_assignments
+from conevo.validation import check_int_option
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -26,34 +36,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="change the preset: neat.FIELD or esp.FIELD (a field of the "
                         "algorithm's configuration), task.OPTION (all: budget; dpv, dpnv: "
-                        "graph_bias; dpnv: champion, count); repeatable")
-    p.set_defaults(func=run)
+                        "graph_bias; dpnv: champion, count), or a bare KEY that one of them "
+                        "has; repeatable")
+    p.set_defaults(func=cmd_benchmark)
 
 
-def split_sets(items: list[str] | None, algo: str) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``--set`` values as (overrides of ``algo``'s preset, task options)."""
-    overrides: dict[str, Any] = {}
-    options: dict[str, Any] = {}
-    for key, value in parse_assignments(items).items():
-        section, _, name = key.partition(".")
-        if section == "task" and name:
-            options[name] = value
-        elif section == algo and name:
-            overrides[name] = value
-        elif section in ALGOS and name:
-            raise ValueError(f"--set {key}: {section} options need --algo {section}")
-        else:
-            raise ValueError(f"--set {key}: expected neat.FIELD, esp.FIELD or task.OPTION")
-    return overrides, options
-
-
-def run(args: argparse.Namespace) -> int:
+def cmd_benchmark(args: argparse.Namespace) -> int:
     runs = DEFAULT_RUNS[args.task] if args.runs is None else args.runs
-    if runs < 1:
-        raise ValueError(f"--runs must be at least 1, got {runs}")
-    if args.seed < 0:
-        raise ValueError(f"--seed must be a non-negative integer, got {args.seed}")
-    overrides, options = split_sets(args.set, args.algo)
+    check_int_option("runs", runs)
+    check_int_option("seed", args.seed, 0)
+    overrides, options = split_settings(args.task, args.algo, parse_assignments(args.set))
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 

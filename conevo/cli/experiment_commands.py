@@ -1,165 +1,161 @@
-"""``conevo evolve`` (one run) and ``conevo study`` (a grid of runs)."""
+"""The commands that run experiments: ``evolve`` (one run), ``study`` (a grid of runs),
+``sweep`` (a study per model reading), ``reproduce`` (a study and its report) and ``replay``
+(a run's fittest team, animated).
+
+``--resume --out DIR`` alone continues what DIR holds with the configuration stored there;
+the options that are given must agree with it (docs/experiments.md, Crash safety and
+``--resume``).
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+from pathlib import Path
+from typing import Any
 
-from conevo.cli.options import parse_assignments
+from conevo.cli.analysis_commands import print_verdicts
+from conevo.cli.options import (
+    add_set_argument,
+    int_list,
+    name_list,
+    parse_assignments,
+    progress_bar,
+)
+
+#: The keys of ``final.json`` that ``conevo evolve`` prints.
+SUMMARY = ("method", "env", "seed", "team_fitness", "team_size", "evaluations", "robot_steps",
+           "wall_s")
+RESUME_HELP = ("continue what --out holds, with its stored configuration (options given "
+               "must agree with it)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("evolve", help="evolve a team for one environment with one method")
-    p.add_argument("--method", required=True, choices=("cone2", "neat"))
-    p.add_argument("--env", type=int, required=True, help="environment 1-10")
-    p.add_argument("--profile", default="quick", help="paper, quick, smoke, or a .toml file")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--method", choices=("cone2", "neat"), help="needed unless resuming")
+    p.add_argument("--env", type=int, help="environment 1-10 (needed unless resuming)")
+    p.add_argument("--profile", help="paper, quick (default), smoke, or a .toml file")
+    p.add_argument("--seed", type=int, help="the run's seed (default 0)")
     p.add_argument("--out", required=True, help="the run folder")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a profile key (run key, or task./cone2./neat. key)")
-    p.add_argument("--resume", action="store_true", help="continue from the newest checkpoint")
+    add_set_argument(p, "run, task, cone2, neat")
+    p.add_argument("--resume", action="store_true", help=RESUME_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_evolve)
 
     p = sub.add_parser("study", help="a grid of runs: environments x methods x runs")
-    add_study_arguments(p)
+    add_study_arguments(p, "all ten")
     p.set_defaults(func=cmd_study)
 
-    p = sub.add_parser("timing", help="one generation of a run against the engine alone")
-    p.add_argument("--method", required=True, choices=("cone2", "neat"))
-    p.add_argument("--env", type=int, default=3)
-    p.add_argument("--profile", default="paper")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--warm", type=int, default=1, help="untimed generations first (default 1)")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_timing)
-
     p = sub.add_parser("sweep", help="a study per model reading, with floors and ceilings")
-    p.add_argument("--readings", default="standard",
-                   help="a .toml file, 'standard', or reading names (e.g. literal,plausible)")
-    add_study_arguments(p)
-    p.set_defaults(func=cmd_sweep, envs=[1, 6])
+    p.add_argument("--readings", help="a .toml file, 'standard' (default), or reading names "
+                   "(e.g. literal,plausible)")
+    add_study_arguments(p, "1,6")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("reproduce", help="a study and its report in one resumable command")
+    add_study_arguments(p, "all ten")
+    p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser("replay", help="animate a run's fittest team for one lifetime")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="a finished run folder")
+    p.add_argument("--gif", default=None, help="the animation (default RUN_DIR/replay.gif)")
+    p.add_argument("--seed", type=int, default=None,
+                   help="a fresh scene from this seed (default: the run's first evaluation "
+                        "lifetime)")
+    p.add_argument("--labels", choices=("evaluation", "lifetime"), default="evaluation",
+                   help="colour robots by their labels over the run's evaluation (default) "
+                        "or over the replayed lifetime")
+    p.add_argument("--frames", type=int, default=200, help="frames of the GIF (default 200)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_replay)
 
 
-def int_list(text: str) -> list[int]:
-    try:
-        return [int(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected numbers like 1,2,3, got {text!r}") from None
-
-
-def name_list(text: str) -> list[str]:
-    return [x.strip() for x in text.split(",") if x.strip()]
-
-
-def add_study_arguments(p: argparse.ArgumentParser, runs_default: int = 20) -> None:
-    """Options shared by ``study``, ``sweep`` and ``reproduce``."""
-    p.add_argument("--profile", default="quick", help="paper, quick, smoke, or a .toml file")
-    p.add_argument("--envs", type=int_list, default=list(range(1, 11)),
-                   help="environments, e.g. 1,6,10 (default: all ten)")
-    p.add_argument("--methods", type=name_list, default=["cone2", "neat"])
-    p.add_argument("--runs", type=int, default=None,
-                   help=f"runs per environment and method (default {runs_default}; the quick "
-                        "profile: 5)")
-    p.add_argument("--seed", type=int, default=0, help="study seed (each run's seed derives)")
+def add_study_arguments(p: argparse.ArgumentParser, envs: str) -> None:
+    """Options shared by ``study``, ``sweep`` and ``reproduce`` (``envs``: their default)."""
+    p.add_argument("--profile", help="paper, quick (default), smoke, or a .toml file")
+    p.add_argument("--envs", type=int_list, help=f"environments, e.g. 1,6,10 (default {envs})")
+    p.add_argument("--methods", type=name_list, help="default cone2,neat")
+    p.add_argument("--runs", type=int, help="runs per environment and method (default: 20 "
+                   "for paper, 5 for quick, 2 otherwise)")
+    p.add_argument("--seed", type=int, help="study seed, each run's derives (default 0)")
     p.add_argument("--out", required=True, help="the study folder")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE")
+    add_set_argument(p, "run, task, cone2, neat")
     group = p.add_mutually_exclusive_group()
     group.add_argument("--workers", type=int, default=None, help="K local processes")
     group.add_argument("--ray", metavar="local|ADDRESS", default=None,
                        help="run on Ray (pip install 'conevo[ray]')")
-    p.add_argument("--resume", action="store_true",
-                   help="skip finished runs and resume the others")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--resume", action="store_true", help=RESUME_HELP)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def default_runs(args: argparse.Namespace, paper_runs: int = 20) -> int:
-    if args.runs is not None:
-        return args.runs
-    return 5 if args.profile == "quick" else paper_runs if args.profile == "paper" else 2
+def given_grid(args: argparse.Namespace) -> dict[str, Any]:
+    """The options of a study, sweep or reproduction as given (None where not)."""
+    return {"profile": args.profile, "envs": args.envs, "methods": args.methods,
+            "runs": args.runs, "seed": args.seed, "overrides": parse_assignments(args.set)}
+
+
+def cmd_evolve(args: argparse.Namespace) -> int:
+    from conevo.experiments.run import Run, run_config
+
+    cfg = run_config(args.out, args.resume, args.method, args.env, args.profile, args.seed,
+                     parse_assignments(args.set))
+    with progress_bar(args.quiet, f"{cfg.method} env {cfg.env}", "generations") as progress:
+        final = Run(cfg, args.out).execute(resume=args.resume, progress=progress)
+    print(json.dumps({k: final[k] for k in SUMMARY}))
+    return 0
 
 
 def cmd_study(args: argparse.Namespace) -> int:
-    from conevo.experiments.config import apply_overrides, load_profile
     from conevo.experiments.executors import make_executor
     from conevo.experiments.study import Study
 
-    profile = apply_overrides(load_profile(args.profile), parse_assignments(args.set))
-    study = Study(profile, args.envs, args.methods, default_runs(args), args.seed, args.out)
-    executor = make_executor(args.workers, args.ray)
-    with progress_bar(args.quiet, "study") as bar:
-        task = bar.add_task("runs", total=len(study.specs))
-        rows = study.execute(executor, resume=args.resume,
-                             progress=lambda done, total: bar.update(task, completed=done))
+    study = Study.from_options(args.out, args.resume, **given_grid(args))
+    with progress_bar(args.quiet, "study", "runs") as progress:
+        rows = study.execute(make_executor(args.workers, args.ray), resume=args.resume,
+                             progress=progress)
     print(f"{len(rows)} runs finished; results in {study.results_path}")
     return 0
 
 
-def progress_bar(quiet: bool, label: str):
-    """A rich progress bar on stderr (a no-op context when ``quiet``)."""
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    return Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                    TextColumn("ETA"), TimeRemainingColumn(), disable=quiet, transient=False)
-
-
-def cmd_evolve(args: argparse.Namespace) -> int:
-    from conevo.experiments.config import apply_overrides, load_profile, resolve
-    from conevo.experiments.run import Run
-
-    profile = apply_overrides(load_profile(args.profile), parse_assignments(args.set))
-    cfg = resolve(profile, args.method, args.env, args.seed)
-    run = Run(cfg, args.out)
-    with progress_bar(args.quiet, f"{args.method} env {args.env}") as bar:
-        task = bar.add_task("generations", total=cfg.generations)
-        final = run.execute(resume=args.resume,
-                            progress=lambda done, total: bar.update(task, completed=done))
-    summary = {k: final[k] for k in ("method", "env", "seed", "team_fitness", "team_size",
-                                     "evaluations", "robot_steps", "wall_s")}
-    print(json.dumps(summary))
-    return 0
-
-
 def cmd_sweep(args: argparse.Namespace) -> int:
-    from conevo.experiments.config import apply_overrides, load_profile
     from conevo.experiments.executors import make_executor
-    from conevo.experiments.sweep import Sweep, load_readings
+    from conevo.experiments.sweep import Sweep
 
-    profile = apply_overrides(load_profile(args.profile), parse_assignments(args.set))
-    sweep = Sweep(profile, load_readings(args.readings), args.envs, args.methods,
-                  default_runs(args), args.seed, args.out)
-    executor = make_executor(args.workers, args.ray)
-    with progress_bar(args.quiet, "sweep") as bar:
-        task = bar.add_task("runs", total=sweep.total_runs)
-        path = sweep.execute(executor, resume=args.resume,
-                             progress=lambda done, total: bar.update(task, completed=done))
+    sweep = Sweep.from_options(args.out, args.resume, args.readings, **given_grid(args))
+    with progress_bar(args.quiet, "sweep", "runs") as progress:
+        path = sweep.execute(make_executor(args.workers, args.ray), resume=args.resume,
+                             progress=progress)
     print(f"{sweep.total_runs} runs; summary in {path} and {path.with_suffix('.png')}")
     return 0
 
 
-def cmd_timing(args: argparse.Namespace) -> int:
-    from conevo.experiments.config import apply_overrides, load_profile, resolve
-    from conevo.experiments.timing import time_generation
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from conevo.experiments.executors import make_executor
+    from conevo.experiments.reproduce import reproduce
+    from conevo.experiments.study import Study
 
-    if args.warm < 0:
-        raise ValueError(f"--warm must be >= 0, got {args.warm}")
-    profile = apply_overrides(load_profile(args.profile), parse_assignments(args.set))
-    result = time_generation(resolve(profile, args.method, args.env, args.seed), args.warm)
+    study = Study.from_options(args.out, args.resume, **given_grid(args))
+    with progress_bar(args.quiet, "reproduce", "runs") as progress:
+        report = reproduce(study, make_executor(args.workers, args.ray), resume=args.resume,
+                           progress=progress)
+    print_verdicts(report)
+    return 0
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    from conevo.experiments.replay import replay
+
+    gif = args.gif or str(Path(args.run_dir) / "replay.gif")
+    result = replay(args.run_dir, gif, seed=args.seed, labels=args.labels, frames=args.frames)
     if args.json:
         print(json.dumps(result, indent=2))
-    else:
-        print(f"{args.method}: {result['team_trials']} team trials of {result['team_size']} "
-              f"robots, {result['robot_steps'] / 1e6:.1f} M robot-steps")
-        print(f"  engine alone  {result['engine_s']:8.2f} s "
-              f"({result['robot_steps_per_s'] / 1e6:.2f} M robot-steps/s)")
-        print(f"  generation    {result['generation_s']:8.2f} s "
-              f"(overhead {100 * result['overhead']:+.1f} %)")
+        return 0
+    print(f"env {result['env']} {result['method']}, {result['scene']}: team fitness "
+          f"{result['team_fitness']:.3f}, {result['connections']} connections in "
+          f"{result['steps']} iterations")
+    print(f"labels ({result['label_source']}): {' '.join(result['labels'])}")
+    if result["matches_final"] is False:
+        print("warning: final.json recorded another fitness for this lifetime (the code "
+              "changed since the run?)")
+    print(f"animation: {result['gif']}")
     return 0

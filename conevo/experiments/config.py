@@ -4,8 +4,9 @@ A profile has four sections: ``run`` (the protocol), ``task`` (any
 :class:`~conevo.task.params.TaskParams` option plus ``model``, the reading they start from),
 ``cone2`` (any :class:`~conevo.algorithms.cone2.CONE2Config` field or ``Breeding`` field) and
 ``neat`` (any :class:`~conevo.algorithms.neat.NEATConfig` field). ``--set key=value`` changes
-one key: a bare name is a ``run`` key, ``task.walls`` names a section. Unknown keys, wrong
-types and impossible values raise ``ValueError`` naming the key.
+one key in the grammar of :mod:`conevo.overrides`: ``task.walls`` names its section, a bare
+``walls`` is taken for the one section with such a key (:func:`profile_keys`). Unknown keys,
+wrong types and impossible values raise ``ValueError`` naming the key.
 """
 
 from __future__ import annotations
@@ -25,8 +26,11 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
+from conevo.overrides import locate, split_sections
 from conevo.storage import read_text
+from conevo.task.options import TASK_KEYS, task_params
 from conevo.task.params import TaskParams
+from conevo.validation import check_int
 
 SECTIONS = ("run", "task", "cone2", "neat")
 METHODS = ("cone2", "neat")
@@ -78,16 +82,20 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
     return profile
 
 
+def profile_keys() -> dict[str, frozenset[str]]:
+    """The keys each section of a profile takes: what a bare ``--set`` key is looked up in."""
+    from conevo.experiments.methods import Cone2Method, NeatMethod
+
+    return {"run": frozenset(RUN_KEYS), "task": TASK_KEYS, "cone2": Cone2Method.keys(),
+            "neat": NeatMethod.keys()}
+
+
 def apply_overrides(profile: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
-    """A copy of ``profile`` with ``--set`` values (``key`` or ``section.key``) applied."""
+    """A copy of ``profile`` with ``--set`` values (``section.key`` or a bare ``key``)
+    applied."""
     out = copy.deepcopy(profile)
-    for key, value in overrides.items():
-        section, _, name = key.rpartition(".")
-        section = section or "run"
-        if section not in SECTIONS:
-            raise ValueError(f"unknown section {section!r} in {key!r} "
-                             f"(sections: {', '.join(SECTIONS)})")
-        out[section][name] = value
+    for section, values in split_sections(overrides, profile_keys()).items():
+        out[section].update(values)
     return out
 
 
@@ -115,6 +123,13 @@ class RunConfig:
             "task": self.task.to_dict(), "algorithm": dict(self.algorithm),
         }
 
+    def to_profile(self) -> dict[str, Any]:
+        """A profile that resolves to this configuration (every run and task value, the
+        method's own section): what a resume that gives no options starts from."""
+        return {"name": self.profile, "run": {k: getattr(self, k) for k in RUN_KEYS},
+                "task": self.task.to_dict(),
+                **{m: dict(self.algorithm) if m == self.method else {} for m in METHODS}}
+
     def fingerprint(self) -> str:
         """SHA-256 of :meth:`to_dict`: what ties a checkpoint to the run that wrote it."""
         return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
@@ -141,22 +156,17 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     get_environment(env)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    keys = profile_keys()
+    for section in SECTIONS:
+        for key in sorted(profile[section]):
+            locate(f"{section}.{key}", keys)
     run = profile["run"]
-    unknown = set(run) - set(RUN_KEYS)
-    if unknown:
-        raise ValueError(f"unknown run option {sorted(unknown)[0]!r} "
-                         f"(run options: {', '.join(RUN_KEYS)})")
     missing = set(RUN_KEYS) - set(run)
     if missing:
         raise ValueError(f"profile {profile['name']} lacks run option {sorted(missing)[0]!r}")
     for key, (low, high) in RUN_KEYS.items():
-        value = run[key]
-        if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
-            raise ValueError(f"run option {key} must be an integer in {low}..{high:,}, "
-                             f"got {value!r}")
-    task = dict(profile["task"])
-    model = task.pop("model", "literal")
-    params = TaskParams.from_model(model, **task)
+        check_int("run", key, run[key], low, high)
+    params = task_params(profile["task"])
     cfg = RunConfig(method=method, env=env, seed=seed, profile=profile["name"],
                     task=params, algorithm=dict(profile[method]), **run)
     for other in METHODS:  # the section of the method not run is checked too

@@ -29,8 +29,8 @@ from conevo.experiments.run import evaluate_team, outcome_summary, stream
 from conevo.experiments.teamfile import load_team
 from conevo.storage import load_object, save_json
 from conevo.task import engine
-from conevo.task.bench import random_team_batch
 from conevo.task.environments import get_environment
+from conevo.task.random_team import random_team_batch
 from conevo.task.rules import solo_ceiling
 from conevo.task.scenario import draw_scenarios
 from conevo.task.scripted import run_scripted
@@ -60,8 +60,8 @@ def homogeneous_control(cfg: RunConfig, run_folder: Path) -> dict[str, Any]:
     def compute() -> dict[str, Any]:
         team = load_team(run_folder / "fittest_team.npz")
         rng = stream(cfg.seed, 3)
-        pick = int(rng.integers(team.team.size))
-        rows = np.full(team.team.size, team.team[pick])
+        pick = int(rng.integers(team.rows.size))
+        rows = np.full(team.rows.size, team.rows[pick])
         out = evaluate_team(cfg, team.nets, rows, cfg.eval_lifetimes, rng)
         return {"env": cfg.env, "seed": cfg.seed, "controller": pick,
                 "team_size": int(rows.size), **outcome_summary(out, int(rows.size))}

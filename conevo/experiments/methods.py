@@ -31,6 +31,11 @@ class Method:
     def __init__(self, cfg) -> None:
         self.cfg = cfg
 
+    @staticmethod
+    def keys() -> frozenset[str]:
+        """The keys of the method's section of a profile."""
+        raise NotImplementedError
+
     def config(self) -> Any:
         """The strategy's validated configuration (``ValueError`` naming a bad option)."""
         raise NotImplementedError
@@ -66,6 +71,16 @@ class Method:
 class Cone2Method(Method):
     name = "cone2"
 
+    @staticmethod
+    def keys() -> frozenset[str]:
+        """``CONE2Config`` and ``Breeding`` fields, less those the run and the task set."""
+        from conevo.algorithms.cone2 import CONE2Config
+        from conevo.algorithms.esp import Breeding
+
+        own = {f.name for f in dataclasses.fields(CONE2Config)}
+        own -= {"layout", "breeding", "team_trials_per_generation"}
+        return frozenset(own | {f.name for f in dataclasses.fields(Breeding)})
+
     def config(self):
         from conevo.algorithms.cone2 import CONE2Config
 
@@ -77,12 +92,9 @@ class Cone2Method(Method):
         if section["max_populations"] > self.cfg.max_robots:
             raise ValueError(f"cone2.max_populations ({section['max_populations']}) exceeds "
                              f"run.max_robots ({self.cfg.max_robots})")
-        try:
-            return CONE2Config.paper(
-                layout=self.cfg.task.network_layout(),
-                team_trials_per_generation=self.cfg.team_trials_per_generation, **section)
-        except TypeError as exc:
-            raise ValueError(f"unknown cone2 option: {exc}") from None
+        return CONE2Config.paper(layout=self.cfg.task.network_layout(),
+                                 team_trials_per_generation=self.cfg.team_trials_per_generation,
+                                 **section)
 
     def make_strategy(self, seed: int | np.random.Generator) -> Strategy:
         from conevo.algorithms.cone2 import CONE2
@@ -95,7 +107,7 @@ class Cone2Method(Method):
         return CONE2.from_state_dict(state)
 
     def team_rows(self, cands: Candidates) -> np.ndarray:
-        return np.asarray(cands.members, np.int64)
+        return np.asarray(cands.rows, np.int64)
 
     def credit(self, outcome: Outcome, cands: Candidates) -> np.ndarray:
         return outcome.selection_fitness()[:, : cands.team_size]
@@ -107,6 +119,14 @@ class Cone2Method(Method):
 class NeatMethod(Method):
     name = "neat"
 
+    @staticmethod
+    def keys() -> frozenset[str]:
+        """``NEATConfig`` fields, less the network's inputs and outputs (the task's)."""
+        from conevo.algorithms.neat import NEATConfig
+
+        return frozenset({f.name for f in dataclasses.fields(NEATConfig)}
+                         - {"num_inputs", "num_outputs"})
+
     def config(self):
         from conevo.algorithms.neat import NEATConfig
 
@@ -116,10 +136,6 @@ class NeatMethod(Method):
             raise ValueError("neat.pop_size must equal run.team_trials_per_generation "
                              "(one team trial per genome, decisions A10)")
         base = NEATConfig.paper(num_inputs=self.cfg.task.n_inputs, num_outputs=3)
-        names = {f.name for f in dataclasses.fields(base)}
-        unknown = sorted(set(section) - names)
-        if unknown:
-            raise ValueError(f"unknown neat option {unknown[0]!r}")
         return dataclasses.replace(base, **section)
 
     def make_strategy(self, seed: int | np.random.Generator) -> Strategy:
@@ -133,7 +149,7 @@ class NeatMethod(Method):
         return NEAT.from_state_dict(state)
 
     def team_rows(self, cands: Candidates) -> np.ndarray:
-        return np.repeat(np.asarray(cands.members[:, :1], np.int64), self.cfg.max_robots, axis=1)
+        return np.repeat(np.asarray(cands.rows[:, :1], np.int64), self.cfg.max_robots, axis=1)
 
     def credit(self, outcome: Outcome, cands: Candidates) -> np.ndarray:
         return outcome.selection_fitness().sum(axis=1)

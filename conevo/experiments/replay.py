@@ -25,8 +25,7 @@ from typing import Any
 import numpy as np
 
 from conevo.analysis.specialization import team_behaviour
-from conevo.experiments.config import RunConfig
-from conevo.experiments.run import outcome_summary, stream
+from conevo.experiments.run import load_config, outcome_summary, stream
 from conevo.experiments.teamfile import load_team
 from conevo.storage import load_object
 from conevo.task import reference
@@ -34,6 +33,7 @@ from conevo.task.animation import Recorder, check_gif_path, render_gif
 from conevo.task.environments import get_environment
 from conevo.task.scenario import Scenarios, draw_scenarios
 from conevo.task.trials import Trials
+from conevo.validation import check_int_option
 
 LABEL_SOURCES = ("evaluation", "lifetime")
 
@@ -44,20 +44,15 @@ def replay(run_dir: str | Path, gif: str | Path, seed: int | None = None,
     run_dir = Path(run_dir)
     if labels not in LABEL_SOURCES:
         raise ValueError(f"--labels must be one of {', '.join(LABEL_SOURCES)}, got {labels!r}")
-    if seed is not None and seed < 0:
-        raise ValueError(f"--seed must be >= 0, got {seed}")
-    if frames < 2:
-        raise ValueError(f"--frames must be >= 2, got {frames}")
+    if seed is not None:
+        check_int_option("seed", seed, 0)
+    check_int_option("frames", frames, 2)
     check_gif_path(gif)
     if not run_dir.is_dir():
         raise FileNotFoundError(f"no such run folder: {run_dir}")
     if not (run_dir / "final.json").exists():
         raise ValueError(f"{run_dir} holds no final.json: the run has not finished")
-    record = load_object(run_dir / "config.json", ("config",))
-    try:
-        cfg = RunConfig.from_dict(record["config"])
-    except ValueError as exc:
-        raise ValueError(f"damaged file {run_dir / 'config.json'}: {exc}") from None
+    cfg = load_config(run_dir, same_version=False)[0]
     final = load_object(run_dir / "final.json", ("team_fitness_per_lifetime", "grips"))
     team = load_team(run_dir / "fittest_team.npz")
     env = get_environment(cfg.env)
@@ -68,9 +63,9 @@ def replay(run_dir: str | Path, gif: str | Path, seed: int | None = None,
     else:
         scenes = draw_scenarios(cfg.task, env, cfg.max_robots, 1, np.random.default_rng(seed))
     recorder = Recorder()
-    out = reference.simulate(cfg.task, env, team.nets, Trials.build(team.team[None, :], scenes),
+    out = reference.simulate(cfg.task, env, team.nets, Trials.build(team.rows[None, :], scenes),
                              recorder=recorder)
-    summary = outcome_summary(out, int(team.team.size))
+    summary = outcome_summary(out, int(team.rows.size))
     source = final if labels == "evaluation" else summary
     robot_labels = [b.label for b in team_behaviour(source)]
     scene = "evaluation lifetime 1" if seed is None else f"seed {seed}"
@@ -78,7 +73,7 @@ def replay(run_dir: str | Path, gif: str | Path, seed: int | None = None,
                title=f"env {cfg.env} {cfg.method}, {scene}")
     expected = final["team_fitness_per_lifetime"][0] if seed is None else None
     return {"run": str(run_dir), "env": cfg.env, "method": cfg.method, "scene": scene,
-            "robots": int(team.team.size), "team_fitness": summary["team_fitness"],
+            "robots": int(team.rows.size), "team_fitness": summary["team_fitness"],
             "connections": summary["connections"][0], "steps": summary["steps"][0],
             "labels": robot_labels, "label_source": labels, "gif": str(gif),
             "matches_final": None if expected is None

@@ -31,9 +31,10 @@ import numpy as np
 
 from conevo import __version__
 from conevo.experiments.checkpoints import checkpoint_path, newest_good, save_state
-from conevo.experiments.config import RunConfig
+from conevo.experiments.config import RunConfig, apply_overrides, load_profile, resolve
 from conevo.experiments.folders import FolderLock, clear_leftovers, stray_files
 from conevo.experiments.methods import make_method
+from conevo.experiments.resume import flatten, read_record, refuse_changes
 from conevo.experiments.teamfile import load_team, save_team
 from conevo.storage import (
     atomic_write,
@@ -163,6 +164,52 @@ def outcome_summary(out, robots: int) -> dict[str, Any]:
     }
 
 
+def run_options(config: dict[str, Any]) -> dict[str, Any]:
+    """A configuration of :meth:`RunConfig.to_dict` as option -> value (``--seed``,
+    ``run.generations``, ``task.walls``, ``cone2.credit``): what a resume compares."""
+    sections = {"run": config["run"], "task": config["task"], config["method"]: config["algorithm"]}
+    return {**{f"--{k}": config[k] for k in ("method", "env", "seed", "profile")},
+            **flatten(sections)}
+
+
+def load_config(folder: Path, same_version: bool = True
+                ) -> tuple[RunConfig, dict[str, Any]]:
+    """The configuration of the run in ``folder``, validated as a profile would be, and the
+    record of ``config.json`` it comes from; ``ValueError`` naming the folder when there is
+    none, it is damaged, or (with ``same_version``) another version of conevo wrote it."""
+    record = read_record(folder, "config.json", "run", ("config",), same_version)
+    try:
+        cfg = RunConfig.from_dict(record["config"])
+        resolve(cfg.to_profile(), cfg.method, cfg.env, cfg.seed)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"damaged file {folder / 'config.json'}: {exc}") from None
+    return cfg, record
+
+
+def run_config(folder: str | Path, resume: bool = False, method: str | None = None,
+               env: int | None = None, profile: str | None = None, seed: int | None = None,
+               overrides: dict[str, Any] | None = None) -> RunConfig:
+    """The configuration ``conevo evolve`` runs in ``folder``: from the options (profile
+    ``quick`` and seed 0 unless given), or, resuming a run the folder holds, the stored one,
+    with which every option given must agree (:meth:`Run.execute` names those that do not).
+    Resuming a folder without a run needs ``method`` and ``env`` to start one."""
+    folder = output_path(folder)
+    if resume and (folder / "config.json").exists():
+        stored = load_config(folder)[0]
+        if all(v is None for v in (method, env, profile, seed)) and not overrides:
+            return stored
+        base = load_profile(profile) if profile is not None else stored.to_profile()
+        return resolve(apply_overrides(base, overrides or {}),
+                       stored.method if method is None else method,
+                       stored.env if env is None else env,
+                       stored.seed if seed is None else seed)
+    if method is None or env is None:
+        raise ValueError(f"{folder} holds no run (no config.json): give --method "
+                         "and --env to start one" if resume else "give --method and --env")
+    return resolve(apply_overrides(load_profile(profile or "quick"), overrides or {}),
+                   method, env, 0 if seed is None else seed)
+
+
 class Run:
     """An evolutionary run in a folder; :meth:`execute` runs (or resumes) it to the end."""
 
@@ -188,9 +235,8 @@ class Run:
             if not resume:
                 raise ValueError(f"{self.folder} already holds a run: use --resume, or "
                                  "another --out")
-            if load_object(config_path, ("config",))["config"] != record["config"]:
-                raise ValueError(f"{config_path} was written for another configuration; "
-                                 "resume with the same options")
+            stored = load_config(self.folder)[1]["config"]
+            refuse_changes(self.folder, "run", run_options(stored), run_options(record["config"]))
             return
         stray = stray_files(self.folder)
         if stray:

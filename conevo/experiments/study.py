@@ -20,18 +20,14 @@ from typing import Any
 
 import numpy as np
 
-from conevo.experiments.config import METHODS, resolve
+from conevo.experiments.config import METHODS, apply_overrides, load_profile, resolve
 from conevo.experiments.controls import study_controls
 from conevo.experiments.folders import FolderLock, clear_leftovers
+from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.run import finished_result
-from conevo.storage import (
-    atomic_write,
-    load_object,
-    output_folder,
-    output_path,
-    read_csv,
-    save_json,
-)
+from conevo.storage import atomic_write, output_folder, output_path, read_csv
+from conevo.task.environments import ENVIRONMENTS
+from conevo.validation import check_int_option
 
 RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
                   "co_hold_steps", "cooperative_fitness", "team_size", "populations",
@@ -88,10 +84,8 @@ class Study:
 
     def __init__(self, profile: dict[str, Any], envs: list[int], methods: list[str],
                  runs: int, seed: int, out: str | Path) -> None:
-        if runs < 1:
-            raise ValueError(f"--runs must be >= 1, got {runs}")
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ValueError(f"--seed must be a non-negative integer, got {seed!r}")
+        check_int_option("runs", runs)
+        check_int_option("seed", seed, 0)
         if not envs or not methods:
             raise ValueError("a study needs at least one environment and one method")
         for m in methods:
@@ -104,12 +98,52 @@ class Study:
         self.profile = profile
         # absolute, so that a worker started elsewhere (a Ray node) writes in the same place
         self.out = output_path(out).absolute()
-        self.seed = seed
+        self.envs, self.methods, self.runs, self.seed = list(envs), list(methods), runs, seed
         self.specs = [
             RunSpec(env, m, r, run_seed(seed, env, m, r),
                     str(self.out / "runs" / f"env{env:02d}-{m}-run{r:02d}"))
             for env in envs for m in methods for r in range(runs)
         ]
+
+    @classmethod
+    def from_options(cls, out: str | Path, resume: bool = False, profile: str | None = None,
+                     envs: list[int] | None = None, methods: list[str] | None = None,
+                     runs: int | None = None, seed: int | None = None,
+                     overrides: dict[str, Any] | None = None) -> Study:
+        """The study ``conevo study`` runs in ``out``: from the options (:func:`grid`), or,
+        resuming a study the folder holds, the stored one, with which every option given
+        must agree (:meth:`prepare` names those that do not)."""
+        out = output_path(out)
+        given = any(v is not None for v in (profile, envs, methods, runs, seed)) or overrides
+        stored = None
+        if resume and ((out / "study.json").exists() or not given):
+            stored = cls.stored(out)
+            if not given:
+                return stored
+        return cls(*grid(stored, profile, envs, methods, runs, seed, overrides), out)
+
+    @classmethod
+    def stored(cls, out: str | Path) -> Study:
+        """The study whose ``study.json`` is in ``out``; ``ValueError`` naming the folder when
+        there is none, it is damaged, or another version of conevo wrote it."""
+        out = output_path(out)
+        record = read_record(out, "study.json", "study", ("profile", "seed", "runs"))
+        try:
+            cells = record["runs"]
+            envs = list(dict.fromkeys(c["env"] for c in cells))
+            methods = list(dict.fromkeys(c["method"] for c in cells))
+            study = cls(record["profile"], envs, methods,
+                        len(cells) // max(1, len(envs) * len(methods)), record["seed"], out)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"damaged file {out / 'study.json'}: {exc}") from None
+        if study._record() != {k: v for k, v in record.items() if k != "version"}:
+            raise ValueError(f"damaged file {out / 'study.json'}: its runs are not the grid "
+                             "of its environments, methods and seed")
+        return study
+
+    def options(self) -> dict[str, Any]:
+        """The study as option -> value (``--envs``, ``task.walls``): what a resume compares."""
+        return grid_options(self)
 
     @property
     def results_path(self) -> Path:
@@ -123,16 +157,8 @@ class Study:
 
     def prepare(self, resume: bool) -> None:
         """Write ``study.json``, or check that an existing study is the same one."""
-        path = self.out / "study.json"
-        if path.exists():
-            if not resume:
-                raise ValueError(f"{self.out} already holds a study: use --resume, or "
-                                 "another --out")
-            if load_object(path) != self._record():
-                raise ValueError(f"{path} describes another study; resume with the same "
-                                 "profile, environments, methods, runs and seed")
-            return
-        save_json(path, self._record())
+        write_or_check(self.out, "study.json", "study", resume, self._record(), self.options(),
+                       lambda: Study.stored(self.out).options())
 
     def finished(self) -> dict[tuple[int, str, int], dict[str, Any]]:
         """Result rows of the runs that are already done (a run whose result files are
@@ -176,6 +202,39 @@ class Study:
                     progress(len(rows), len(self.specs))
             study_controls(self.profile, self.specs, self.seed, self.out)
             return read_results(self.results_path)
+
+
+def grid(stored: Any = None, profile: str | None = None, envs: list[int] | None = None,
+         methods: list[str] | None = None, runs: int | None = None, seed: int | None = None,
+         overrides: dict[str, Any] | None = None
+         ) -> tuple[dict[str, Any], list[int], list[str], int, int]:
+    """The profile (``overrides`` applied), environments, methods, runs and seed of a study
+    or sweep: each option not given taken from ``stored`` (the study or sweep resumed) or,
+    without one, at its default (profile ``quick``, every environment and method,
+    :func:`default_runs`, seed 0)."""
+    if stored is None:
+        name = profile or "quick"
+        return (apply_overrides(load_profile(name), overrides or {}), envs or list(ENVIRONMENTS),
+                methods or list(METHODS), default_runs(name) if runs is None else runs,
+                0 if seed is None else seed)
+    base = stored.profile if profile is None else load_profile(profile)
+    return (apply_overrides(base, overrides or {}), envs or stored.envs,
+            methods or stored.methods, stored.runs if runs is None else runs,
+            stored.seed if seed is None else seed)
+
+
+def grid_options(grid: Any) -> dict[str, Any]:
+    """The profile, environments, methods, runs and seed of a study or sweep as option ->
+    value (``--envs``, ``task.walls``)."""
+    sections = {k: v for k, v in grid.profile.items() if k != "name"}
+    return {"--profile": grid.profile["name"], "--envs": grid.envs, "--methods": grid.methods,
+            "--runs": grid.runs, "--seed": grid.seed, **flatten(sections)}
+
+
+def default_runs(profile: str) -> int:
+    """Runs per environment and method when none are given: the paper's 20 for ``paper``,
+    5 for ``quick``, 2 for any other profile."""
+    return {"paper": 20, "quick": 5}.get(profile, 2)
 
 
 def read_results(path: str | Path) -> list[dict[str, Any]]:

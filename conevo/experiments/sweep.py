@@ -28,7 +28,8 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from conevo.experiments.study import Study
+from conevo.experiments.resume import flatten, read_record, write_or_check
+from conevo.experiments.study import Study, grid, grid_options
 from conevo.storage import output_folder, output_path, read_text
 from conevo.task.params import MODELS, TaskParams
 
@@ -45,6 +46,10 @@ OPTIONS: dict[str, Any] = {
     "delivery_credit": 0.5,
 }
 _NAME = re.compile(r"^[A-Za-z0-9_]+$")
+#: The environments of a sweep unless others are given (the readings issue's 1 and 6).
+DEFAULT_ENVS = [1, 6]
+#: What ``sweep.json`` holds (beside the version), in the order :class:`Sweep` takes it.
+RECORD_KEYS = ("profile", "readings", "envs", "methods", "runs", "seed")
 
 
 def standard_readings() -> dict[str, dict[str, Any]]:
@@ -100,19 +105,71 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
 
 
 class Sweep:
-    """A study per reading, in ``out/readings/<name>``."""
+    """A study per reading, in ``out/readings/<name>``; ``sweep.json`` records the sweep."""
 
     def __init__(self, profile: dict[str, Any], readings: dict[str, dict[str, Any]],
                  envs: list[int], methods: list[str], runs: int, seed: int,
                  out: str | Path) -> None:
         self.out = output_path(out)
-        self.readings = readings
+        self.profile, self.readings = profile, readings
+        self.envs, self.methods, self.runs, self.seed = list(envs), list(methods), runs, seed
         self.studies: dict[str, Study] = {}
         for name, options in readings.items():
             reading_profile = copy.deepcopy(profile)
             reading_profile["task"].update(options)
             self.studies[name] = Study(reading_profile, envs, methods, runs, seed,
                                        self.out / "readings" / name)
+
+    @classmethod
+    def from_options(cls, out: str | Path, resume: bool = False, readings: str | None = None,
+                     profile: str | None = None, envs: list[int] | None = None,
+                     methods: list[str] | None = None, runs: int | None = None,
+                     seed: int | None = None, overrides: dict[str, Any] | None = None
+                     ) -> Sweep:
+        """The sweep ``conevo sweep`` runs in ``out``: from the options (the ``standard``
+        readings, environments 1 and 6, the rest as :func:`~conevo.experiments.study.grid`
+        has them), or, resuming a sweep the folder holds, the stored one, with which every
+        option given must agree (:meth:`prepare` names those that do not)."""
+        out = output_path(out)
+        given = any(v is not None for v in (readings, profile, envs, methods, runs, seed)) \
+            or overrides
+        stored = None
+        if resume and ((out / "sweep.json").exists() or not given):
+            stored = cls.stored(out)
+            if not given:
+                return stored
+        if stored is None:
+            envs = envs or DEFAULT_ENVS
+            readings = readings or "standard"
+        chosen = stored.readings if readings is None else load_readings(readings)
+        grid_profile, envs, methods, runs, seed = grid(stored, profile, envs, methods, runs,
+                                                       seed, overrides)
+        return cls(grid_profile, chosen, envs, methods, runs, seed, out)
+
+    @classmethod
+    def stored(cls, out: str | Path) -> Sweep:
+        """The sweep whose ``sweep.json`` is in ``out``; ``ValueError`` naming the folder when
+        there is none, it is damaged, or another version of conevo wrote it."""
+        out = output_path(out)
+        record = read_record(out, "sweep.json", "sweep", RECORD_KEYS)
+        try:
+            return cls(*(record[k] for k in RECORD_KEYS), out)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"damaged file {out / 'sweep.json'}: {exc}") from None
+
+    def _record(self) -> dict[str, Any]:
+        return {k: getattr(self, k) for k in RECORD_KEYS}
+
+    def options(self) -> dict[str, Any]:
+        """The sweep as option -> value (``--readings``, ``reading.NAME.KEY``, ``task.walls``):
+        what a resume compares."""
+        return {"--readings": list(self.readings), **flatten(self.readings, "reading."),
+                **grid_options(self)}
+
+    def prepare(self, resume: bool) -> None:
+        """Write ``sweep.json``, or check that the sweep it records is this one."""
+        write_or_check(self.out, "sweep.json", "sweep", resume, self._record(), self.options(),
+                       lambda: Sweep.stored(self.out).options())
 
     @property
     def total_runs(self) -> int:
@@ -123,6 +180,7 @@ class Sweep:
         from conevo.analysis.readings import write_summary
 
         output_folder(self.out)
+        self.prepare(resume)
         done = 0
         for study in self.studies.values():
             base = done

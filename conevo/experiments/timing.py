@@ -1,4 +1,4 @@
-"""What one generation costs, and how much of it is the engine (``conevo timing``).
+"""What one generation costs, and how much of it is the engine (``conevo speed generation``).
 
 A generation of a run is: ask the strategy, draw the scenes, one engine call, tell the
 strategy, write the metrics row. This module times a generation of a real run and, on the
@@ -13,11 +13,21 @@ import time
 from pathlib import Path
 from typing import Any
 
-from conevo.experiments.config import RunConfig
+from conevo.experiments.config import RunConfig, apply_overrides, load_profile, resolve
 from conevo.experiments.run import Run, stream
 from conevo.task import engine
 from conevo.task.scenario import draw_scenarios
 from conevo.task.trials import Trials
+from conevo.validation import check_int_option
+
+
+def generation_speed(method: str, env: int = 3, profile: str = "paper", seed: int = 0,
+                     warm: int = 1, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """:func:`time_generation` of the run that ``profile`` with ``overrides`` (the grammar of
+    :mod:`conevo.overrides`) gives ``method`` in ``env``."""
+    check_int_option("warm", warm, 0)
+    cfg = resolve(apply_overrides(load_profile(profile), overrides or {}), method, env, seed)
+    return time_generation(cfg, warm)
 
 
 def time_generation(cfg: RunConfig, warm_generations: int = 1) -> dict[str, Any]:

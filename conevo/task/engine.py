@@ -811,7 +811,7 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
                       float(nets.slope), int(nets.n_inputs))
         work = (nets.n_slots + 1, lanes_for(trials.slots))
     _simulate(make_task(params, env), (env.block_types(), tables.demand, tables.join), batch,
-              (trials.team, trials.robots, trials.blocks, trials.keys), arrays,
+              (trials.rows, trials.robots, trials.blocks, trials.keys), arrays,
               (*work, params.n_inputs))
     return out
 

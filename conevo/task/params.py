@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from conevo.networks import DenseLayout
+from conevo.validation import check_bool, is_finite, is_int, is_real, require
 
 CHOICES: dict[str, tuple[str, ...]] = {
     "build_mode": ("sequential", "two_ended"),
@@ -84,33 +85,33 @@ class TaskParams:
                     "zone_diameter", "min_observation_distance", "sigmoid_slope")
         for name in positive:
             if not getattr(self, name) > 0:
-                raise ValueError(f"task option {name} must be > 0, got {getattr(self, name)!r}")
+                raise ValueError(f"task.{name} must be > 0, got {getattr(self, name)!r}")
         for name in ("grip_range", "motor_noise", "delivery_credit"):
             if getattr(self, name) < 0:
-                raise ValueError(f"task option {name} must be >= 0, got {getattr(self, name)!r}")
+                raise ValueError(f"task.{name} must be >= 0, got {getattr(self, name)!r}")
         if self.arena_size != 1.0:
-            raise ValueError("task option arena_size: only the 1 x 1 arena is supported")
+            raise ValueError("task.arena_size: only the 1 x 1 arena is supported")
         if not 0 <= self.time_decay <= 1:
-            raise ValueError(f"task option time_decay must be in [0, 1], got {self.time_decay}")
+            raise ValueError(f"task.time_decay must be in [0, 1], got {self.time_decay}")
         for name, high in (("iterations", MAX_ITERATIONS),
                            ("hidden_neurons", MAX_HIDDEN_NEURONS)):
             if not 1 <= getattr(self, name) <= high:
-                raise ValueError(f"task option {name} must be in 1..{high:,}, "
+                raise ValueError(f"task.{name} must be in 1..{high:,}, "
                                  f"got {getattr(self, name)!r}")
         if any(r <= 0 for r in self.rewards):
-            raise ValueError(f"task option rewards must be positive, got {self.rewards}")
+            raise ValueError(f"task.rewards must be positive, got {self.rewards}")
         for name, allowed in CHOICES.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(
-                    f"task option {name} must be one of {', '.join(allowed)}, "
+                    f"task.{name} must be one of {', '.join(allowed)}, "
                     f"got {getattr(self, name)!r}"
                 )
         x, y = self.zone_center
         r = self.zone_diameter / 2
         if not (r <= x <= 1 - r and r <= y <= 1 - r):
-            raise ValueError(f"task option zone_center {self.zone_center} puts the zone outside")
+            raise ValueError(f"task.zone_center {self.zone_center} puts the zone outside")
         if self.wall_sensing and self.walls == "torus":
-            raise ValueError("task option wall_sensing needs walls = clamp (a torus has none)")
+            raise ValueError("task.wall_sensing needs walls = clamp (a torus has none)")
 
     # ------------------------------------------------------------------ derived values
     @property
@@ -181,25 +182,20 @@ class TaskParams:
 
 
 def _check_type(name: str, value: Any, default: Any) -> None:
+    """``value`` is of the kind of the option's default (a bool, an integer, a finite number,
+    a string, or as many numbers as the default tuple)."""
     if isinstance(default, bool):
-        ok = isinstance(value, bool)
-        kind = "true or false"
+        check_bool("task", name, value)
     elif isinstance(default, int):
-        ok = isinstance(value, int) and not isinstance(value, bool)
-        kind = "an integer"
+        require(is_int(value), "task", name, value, "an integer")
     elif isinstance(default, float):
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool) and value == value \
-            and abs(value) != float("inf")
-        kind = "a finite number"
+        require(is_finite(value), "task", name, value, "a finite number")
     elif isinstance(default, str):
-        ok = isinstance(value, str)
-        kind = "a string"
+        require(isinstance(value, str), "task", name, value, "a string")
     else:  # tuples of numbers
-        ok = isinstance(value, tuple) and len(value) == len(default) and all(
-            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
-        kind = f"{len(default)} numbers"
-    if not ok:
-        raise ValueError(f"task option {name} must be {kind}, got {value!r}")
+        require(isinstance(value, tuple) and len(value) == len(default)
+                and all(is_real(v) for v in value), "task", name, value,
+                f"{len(default)} numbers")
 
 
 #: Named model readings: option sets on top of the defaults. ``plausible`` is the smallest set

@@ -431,7 +431,7 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
     for life in range(trials.lifetimes):
         world = World(params, env, trials.robots[:, life], trials.blocks[:, life],
                       trials.n_robots, trials.keys[:, life])
-        policy = NetworkPolicy(nets, trials.team)
+        policy = NetworkPolicy(nets, trials.rows)
         if recorder is not None and life == 0:
             recorder.record(world)
         for _ in range(params.iterations):

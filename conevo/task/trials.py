@@ -1,4 +1,5 @@
-"""A batch of team trials: who plays (team), where each lifetime starts (scenes)."""
+"""A batch of team trials: who plays (the network row of each robot), where each lifetime
+starts (scenes)."""
 
 from __future__ import annotations
 
@@ -14,18 +15,18 @@ from conevo.task.scenario import Scenarios
 class Trials:
     """``T`` team trials of ``L`` lifetimes each.
 
-    ``team [T, R]``: the network row each robot runs (-1 for an empty slot; a team of n uses
+    ``rows [T, R]``: the network row each robot runs (-1 for an empty slot; a team of n uses
     slots 0..n-1); ``robots [T, L, R, 2]``, ``blocks [T, L, NB, 2]``: starting positions;
     ``keys [T, L]``: motor-noise keys.
     """
 
-    team: np.ndarray
+    rows: np.ndarray
     robots: np.ndarray
     blocks: np.ndarray
     keys: np.ndarray
 
     def __post_init__(self) -> None:
-        t, r = self.team.shape
+        t, r = self.rows.shape
         if self.robots.ndim != 4 or self.robots.shape[0] != t or self.robots.shape[2] < r \
                 or self.robots.shape[3] != 2:
             raise ValueError(f"robots must be [{t}, lifetimes, >={r}, 2], got {self.robots.shape}")
@@ -34,26 +35,26 @@ class Trials:
             raise ValueError(f"blocks must be [{t}, {lifetimes}, blocks, 2]")
         if self.keys.shape != (t, lifetimes):
             raise ValueError(f"keys must be [{t}, {lifetimes}]")
-        present = self.team >= 0
+        present = self.rows >= 0
         n = present.sum(axis=1)
         if (n < 1).any() or (present != (np.arange(r)[None, :] < n[:, None])).any():
             raise ValueError("every team needs >= 1 robot, in its first slots (-1 marks empty)")
 
     @classmethod
-    def build(cls, team: np.ndarray, scenarios: Scenarios) -> Trials:
+    def build(cls, rows: np.ndarray, scenarios: Scenarios) -> Trials:
         """Trials that all start from the same scenes (common random numbers, decisions A9)."""
-        team = np.asarray(team, dtype=np.int64)
-        if team.ndim != 2:
-            raise ValueError("team must be [trials, robots]")
-        if scenarios.max_robots < team.shape[1]:
+        rows = np.asarray(rows, dtype=np.int64)
+        if rows.ndim != 2:
+            raise ValueError("rows must be [trials, robots]")
+        if scenarios.max_robots < rows.shape[1]:
             raise ValueError(f"the scenes hold {scenarios.max_robots} robots, "
-                             f"the teams {team.shape[1]}")
-        robots, blocks, keys = scenarios.for_trials(team.shape[0])
-        return cls(team, np.ascontiguousarray(robots[:, :, : team.shape[1]]), blocks, keys)
+                             f"the teams {rows.shape[1]}")
+        robots, blocks, keys = scenarios.for_trials(rows.shape[0])
+        return cls(rows, np.ascontiguousarray(robots[:, :, : rows.shape[1]]), blocks, keys)
 
     @property
     def n_trials(self) -> int:
-        return int(self.team.shape[0])
+        return int(self.rows.shape[0])
 
     @property
     def lifetimes(self) -> int:
@@ -61,16 +62,16 @@ class Trials:
 
     @property
     def slots(self) -> int:
-        return int(self.team.shape[1])
+        return int(self.rows.shape[1])
 
     @property
     def n_robots(self) -> np.ndarray:
-        return (self.team >= 0).sum(axis=1)
+        return (self.rows >= 0).sum(axis=1)
 
     def check(self, env: Environment, n_nets: int) -> None:
         """Raise ``ValueError`` if the trials do not fit ``env`` or a batch of ``n_nets`` nets."""
         if self.blocks.shape[2] != env.n_blocks:
             raise ValueError(f"environment {env.id} has {env.n_blocks} blocks, the scenes "
                              f"{self.blocks.shape[2]}")
-        if self.team.max() >= n_nets:
-            raise ValueError(f"team refers to network {self.team.max()} of {n_nets}")
+        if self.rows.max() >= n_nets:
+            raise ValueError(f"rows refer to network {self.rows.max()} of {n_nets}")

@@ -16,7 +16,7 @@ def constant(strategy: CONE2, generations: int, value: float = 1.0) -> None:
     """Generations in which every robot scores ``value`` divided by the team size: the team
     fitness never changes, so the best team never improves after the first generation."""
     for _ in range(generations):
-        shape = strategy.ask().members.shape
+        shape = strategy.ask().rows.shape
         strategy.tell(np.full(shape, value / shape[1]))
 
 
@@ -51,8 +51,8 @@ def test_config_errors_name_the_field(kwargs, field):
 def test_team_assembly_shapes_and_rows():
     cone = CONE2(CONE2Config.paper(initial_populations=3, **SMALL), seed=1)
     cand = cone.ask()
-    assert cand.members.shape == (40, 3) and cand.team_size == 3
-    assert cand.members.tolist() == np.arange(120).reshape(40, 3).tolist()
+    assert cand.rows.shape == (40, 3) and cand.team_size == 3
+    assert cand.rows.tolist() == np.arange(120).reshape(40, 3).tolist()
     assert cand.nets.size == 120 and cand.nets.w_in.shape == (120, 4, 3)
     pops = cone.populations  # [3, 3, 20, 6]
     picks = cone._picks  # [40, 3, 3]
@@ -81,10 +81,10 @@ def test_growth_only_after_z_stagnant_generations_and_counter_reset():
     assert (cone.team_size, cone.stagnation) == (1, 4)
     constant(cone, 1)  # the fifth stagnant generation adds a robot, for the next generation
     assert (cone.team_size, cone.stagnation) == (2, 0)
-    assert cone.ask().members.shape == (40, 2)
+    assert cone.ask().rows.shape == (40, 2)
     improving = CONE2(CONE2Config.paper(**SMALL), seed=2)
     for g in range(12):
-        improving.tell(np.full(improving.ask().members.shape, float(g)))
+        improving.tell(np.full(improving.ask().rows.shape, float(g)))
     assert improving.team_size == 1 and improving.stagnation == 0
 
 
@@ -157,7 +157,7 @@ def test_same_seed_same_run_and_checkpoint_continues_exactly():
     cfg = CONE2Config.paper(**SMALL)
 
     def score(cand):  # coarse, so that the best team stagnates and the team grows
-        return np.round(cand.nets.w_in[:, 0, 0], 1).reshape(cand.members.shape)
+        return np.round(cand.nets.w_in[:, 0, 0], 1).reshape(cand.rows.shape)
 
     def run(cone, generations):
         for _ in range(generations):

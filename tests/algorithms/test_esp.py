@@ -192,7 +192,7 @@ def test_ask_assembles_one_random_neuron_per_subpopulation():
     esp = ESP(cfg, seed=0)
     cand = esp.ask()
     assert esp.ask() is cand and len(cand) == 80 and cand.team_size == 1
-    assert cand.members[:, 0].tolist() == list(range(80))
+    assert cand.rows[:, 0].tolist() == list(range(80))
     w_in = cand.nets.w_in  # [80, 3, 4]: column h of network t is one neuron of subpop h
     for h in range(4):
         subpop_inputs = esp.neurons[h, :, :3]

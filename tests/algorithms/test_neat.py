@@ -398,7 +398,7 @@ def test_ask_returns_the_population_as_one_graph_batch():
     cfg = NEATConfig.stanley2002(2, 1)
     s = NEAT(cfg, seed=0)
     cand = s.ask()
-    assert len(cand) == 150 and cand.members.tolist() == [[i] for i in range(150)]
+    assert len(cand) == 150 and cand.rows.tolist() == [[i] for i in range(150)]
     assert isinstance(cand.nets, GraphNets) and cand.nets.slope == 4.9
     assert cand[3].network().activate(np.array([1.0, 0.0])).shape == (1,)
     assert s.ask() is cand

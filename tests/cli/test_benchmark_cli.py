@@ -41,6 +41,9 @@ def test_benchmark_set_changes_the_preset_and_is_recorded(conevo):
     assert result["per_run"][0]["evaluations"] % 50 == 0
     code, out, _ = conevo("benchmark", "xor", "--runs", "1", "--set", "neat.pop_size=50")
     assert code == 0 and "neat.pop_size=50" in out
+    code, out, _ = conevo("benchmark", "xor", "--runs", "1", "--set", "pop_size=50",
+                          "--set", "budget=600")    # bare keys that one section has
+    assert code == 0 and "neat.pop_size=50" in out and "task.budget=600" in out
 
 
 def test_benchmark_set_errors_are_one_line_with_exit_code_2(conevo):
@@ -56,7 +59,8 @@ def test_benchmark_set_errors_are_one_line_with_exit_code_2(conevo):
             (["esp.pop_size=3"], "esp", "pop_size"),
             (["esp.subpop_size=20"], "neat", "--algo esp"),
             (["task.champion=species"], "neat", "champion"),
-            (["pop_size=3"], "neat", "pop_size"),
+            (["weight_clip=0.5"], "neat", "esp.weight_clip"),   # a bare key of two sections
+            (["subpop_siz=3"], "esp", "esp.subpop_size"),       # what was meant is named
             (["neat.pop_size"], "neat", "key=value")):
         argv = ["benchmark", "xor", "--algo", algo, "--runs", "1"]
         for item in sets:

@@ -21,3 +21,11 @@ def test_bad_algorithm_options_are_one_line_with_exit_code_2(conevo, tmp_path, i
         assert code == 2, err
         assert len(err.strip().splitlines()) == 1 and culprit in err
     assert not (tmp_path / "run").exists() or not any((tmp_path / "run").iterdir())
+
+
+def test_a_new_run_needs_its_method_and_environment(conevo, tmp_path):
+    for argv in (["--env", "1"], ["--method", "neat"]):
+        code, out, err = conevo("evolve", *argv, "--out", tmp_path / "run")
+        assert code == 2 and out == "" and err.count("\n") == 1, err
+        assert "give --method and --env" in err
+    assert not (tmp_path / "run").exists()

@@ -49,7 +49,7 @@ def test_team_file_round_trip(tmp_path):
     nets = layout.assemble(np.random.default_rng(0).uniform(-1, 1, (3, 10, layout.neuron_genes)))
     save_team(tmp_path / "t.npz", nets, np.array([2, 0, 1]), params)
     team = load_team(tmp_path / "t.npz")
-    assert team.params == params and team.team.tolist() == [2, 0, 1]
+    assert team.params == params and team.rows.tolist() == [2, 0, 1]
     assert (team.nets.w_in == nets.w_in).all()
     assert team.rows_for(2).tolist() == [2, 0]
     with pytest.raises(ValueError, match="holds 3 robots"):

@@ -46,7 +46,7 @@ def test_resume_skips_finished_runs(tmp_path):
     assert table(again) == table(first)
     with pytest.raises(ValueError, match="already holds a study"):
         study(tmp_path).execute(SerialExecutor())
-    with pytest.raises(ValueError, match="another study"):
+    with pytest.raises(ValueError, match=r"another configuration: --runs \(stored 2, given 3\)"):
         study(tmp_path, runs=3).execute(SerialExecutor(), resume=True)
 
 

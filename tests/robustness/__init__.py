@@ -11,6 +11,7 @@ culprit; never a traceback, a segfault, a hang or a silently wrong result.
 ``test_validation.py``          class 5: options and files validated everywhere
 ``test_orphans.py``             class 6: workers that outlive their study
 ``test_rules_as_documented.py`` class 7: the rules do what ``docs/model.md`` says
+``test_resume.py``              class 8 (issue 16): ``--resume`` takes the stored options
 ``test_kills.py``               SIGKILL at every kind of point of a run and a study
 =============================== ==========================================================
 

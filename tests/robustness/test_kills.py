@@ -16,7 +16,14 @@ import sys
 import pytest
 
 from conevo.storage import is_temporary, read_csv
-from tests.robustness.helpers import ROOT, STUDY, assert_same_run, evolve_args, without_clock
+from tests.robustness.helpers import (
+    ROOT,
+    STUDY,
+    assert_same_run,
+    evolve_args,
+    one_line,
+    without_clock,
+)
 
 #: Where a smoke run is killed, as (file, its n-th write, phase): a run writes config.json, a
 #: metrics.csv row per generation, a checkpoint every 2 generations, then fittest_team.npz
@@ -94,3 +101,36 @@ def test_a_study_killed_anywhere_resumes_exactly(point, study, tmp_path, conevo)
     for name in controls:
         assert json.loads((study / name).read_text()) == json.loads((reference / name).read_text())
     assert not [p for p in study.rglob("*") if is_temporary(p)]
+
+
+#: Kills after which the folder holds its configuration: a resume with ``--resume --out DIR``
+#: alone takes it from there.
+STORED_RUN_POINTS = [("metrics.csv", 2, "renamed"), ("gen_000002.npz", 1, "complete"),
+                     ("final.json", 1, "complete")]
+STORED_STUDY_POINTS = [("results.csv", 1, "renamed"), ("config.json", 2, "partial"),
+                       ("homogeneous.json", 1, "partial")]
+
+
+@pytest.mark.parametrize("method", ["cone2", "neat"])
+@pytest.mark.parametrize("point", STORED_RUN_POINTS, ids=point_id)
+def test_a_killed_run_resumes_from_its_folder_alone(point, method, finished, tmp_path, conevo):
+    kill_at(point, evolve_args(method, 3, tmp_path / "run"))
+    code, _, err = conevo("evolve", "--resume", "--out", tmp_path / "run", "--quiet")
+    assert code == 0, err
+    assert_same_run(tmp_path / "run", finished(method))
+
+
+@pytest.mark.parametrize("point", STORED_STUDY_POINTS, ids=point_id)
+def test_a_killed_study_resumes_from_its_folder_alone(point, study, tmp_path, conevo):
+    kill_at(point, ["study", *STUDY, "--out", tmp_path / "study"])
+    code, _, err = conevo("study", "--resume", "--out", tmp_path / "study", "--quiet")
+    assert code == 0, err
+    assert results(tmp_path / "study") == results(study)
+    for run in sorted((study / "runs").iterdir()):
+        assert_same_run(tmp_path / "study" / "runs" / run.name, run)
+
+
+def test_a_run_killed_before_its_configuration_cannot_resume_alone(tmp_path, conevo):
+    kill_at(("config.json", 1, "complete"), evolve_args("neat", 3, tmp_path / "run"))
+    code, _, err = conevo("evolve", "--resume", "--out", tmp_path / "run")
+    assert code == 2 and one_line(err, f"{tmp_path / 'run'} holds no run"), err

@@ -85,7 +85,7 @@ def test_engines_agree_on_graph_networks(combo, homogeneous):
     nets = random_graphs(rng, 6, params.n_inputs)
     trials = crowded_trials(env, rng, nets=6)
     if homogeneous:
-        team = np.where(trials.team >= 0, (np.arange(trials.n_trials) % 6)[:, None], -1)
+        team = np.where(trials.rows >= 0, (np.arange(trials.n_trials) % 6)[:, None], -1)
         trials = Trials(team, trials.robots, trials.blocks, trials.keys)
     out = check_same(params, env, nets, trials)
     assert out.grips.sum() > 0
@@ -125,7 +125,7 @@ def test_bad_batches_are_rejected():
         engine.simulate(params.replace(holding_input=True), env, nets, trials)
     with pytest.raises(ValueError, match="blocks"):
         engine.simulate(params, get_environment(1), nets, Trials(
-            trials.team, trials.robots, trials.blocks[:, :, :3], trials.keys))
+            trials.rows, trials.robots, trials.blocks[:, :, :3], trials.keys))
     with pytest.raises(ValueError, match="first slots"):
         Trials(np.array([[-1, 0]]), np.zeros((1, 1, 2, 2)), np.zeros((1, 1, 10, 2)),
                np.zeros((1, 1), np.uint64))

@@ -1,41 +1,40 @@
-"""Throughput of the engines, measured the way ``conevo bench`` reports it."""
+"""Throughput of the engines in robot-steps per second (``conevo speed engine``)."""
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
 
 from conevo.task import engine, reference
 from conevo.task.environments import get_environment
+from conevo.task.options import task_params
 from conevo.task.params import TaskParams
-from conevo.task.scenario import check_placeable, draw_scenarios
-from conevo.task.sizes import batch_bytes, check_fits, dense_bytes
-from conevo.task.trials import Trials
+from conevo.task.random_team import check_random_batch, random_team_batch
+from conevo.validation import check_int_option
 
 
-def check_random_batch(params: TaskParams, env_id: int, trials: int, robots: int,
-                       lifetimes: int) -> None:
-    """Raise ``ValueError`` when the robots of :func:`random_team_batch` cannot be placed or
-    its arrays cannot fit in memory (checked before anything is drawn)."""
-    env = get_environment(env_id)
-    check_placeable(params, env, robots)
-    check_fits(batch_bytes(env, trials, lifetimes, robots)
-               + dense_bytes(params.network_layout(), trials * robots),
-               f"{trials:,} team trials x {robots:,} robots x {lifetimes:,} lifetimes")
-
-
-def random_team_batch(params: TaskParams, env_id: int, trials: int, robots: int,
-                      lifetimes: int, rng: np.random.Generator):
-    """Random CONE-2 controllers (weights U(-1, 1)), one per robot, on common scenes."""
-    env = get_environment(env_id)
-    layout = params.network_layout()
-    check_random_batch(params, env_id, trials, robots, lifetimes)
-    nets = layout.assemble(rng.uniform(-1, 1, (trials * robots, layout.n_hidden,
-                                               layout.neuron_genes)))
-    scen = draw_scenarios(params, env, robots, lifetimes, rng)
-    return env, nets, Trials.build(np.arange(trials * robots).reshape(trials, robots), scen)
+def engine_speed(env_id: int = 3, trials: int = 600, robots: int = 10, iterations: int = 3000,
+                 repeats: int = 1, model: str = "literal",
+                 overrides: Mapping[str, Any] | None = None,
+                 announce: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """:func:`measure` on random teams under ``model`` with ``overrides`` (the grammar of
+    :mod:`conevo.overrides`), every input checked first; ``announce`` is told what is about
+    to be timed."""
+    get_environment(env_id)
+    for name, value in (("trials", trials), ("robots", robots), ("iterations", iterations),
+                        ("repeats", repeats)):
+        check_int_option(name, value)
+    overrides = dict(overrides or {})
+    if {"iterations", "task.iterations"} & set(overrides):
+        raise ValueError("give the iterations as --iterations, not --set")
+    params = task_params({**overrides, "iterations": iterations}, model)
+    check_random_batch(params, env_id, trials, robots, 1)
+    if announce is not None:
+        announce(f"timing {trials} trials x {robots} robots x {iterations} iterations ...")
+    return measure(params, env_id, trials, robots, repeats=repeats)
 
 
 def measure(params: TaskParams, env_id: int = 3, trials: int = 600, robots: int = 10,

@@ -1,0 +1,89 @@
+"""``conevo speed engine`` and ``conevo speed generation``: how fast conevo runs.
+
+``speed engine`` times the compiled engine and the NumPy reference on random teams
+(robot-steps per second); ``speed generation`` times one generation of a real run against the
+engine call alone inside it. ``bench`` and ``timing`` are their former names, kept as
+aliases. (``conevo benchmark`` is another thing: how many evaluations NEAT and ESP need on the
+classic problems.)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from conevo.cli.options import add_set_argument, parse_assignments
+
+ENGINE_HELP = "engine throughput at paper settings, in robot-steps per second"
+GENERATION_HELP = "one generation of a run against the engine alone"
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("speed", help="how fast: the engine, or a generation of a run",
+                       description=__doc__.split("\n\n")[1])
+    what = p.add_subparsers(dest="what", metavar="WHAT", parser_class=type(p))
+    what.required = True
+    engine_arguments(what.add_parser("engine", help=ENGINE_HELP, description=ENGINE_HELP))
+    generation_arguments(what.add_parser("generation", help=GENERATION_HELP,
+                                         description=GENERATION_HELP))
+    engine_arguments(sub.add_parser("bench", help="the former name of speed engine"))
+    generation_arguments(sub.add_parser("timing", help="the former name of speed generation"))
+
+
+def engine_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--trials", type=int, default=600, help="team trials (default 600)")
+    p.add_argument("--robots", type=int, default=10, help="robots per team (default 10)")
+    p.add_argument("--iterations", type=int, default=3000,
+                   help="iterations per lifetime (default 3000)")
+    p.add_argument("--env", type=int, default=3, help="environment (default 3)")
+    p.add_argument("--repeats", type=int, default=1, help="engine runs; the best is reported")
+    p.add_argument("--model", default="literal", help="model reading (default literal)")
+    add_set_argument(p, "task")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_speed_engine)
+
+
+def generation_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--method", required=True, choices=("cone2", "neat"))
+    p.add_argument("--env", type=int, default=3, help="environment (default 3)")
+    p.add_argument("--profile", default="paper", help="paper (default), quick, smoke, or a "
+                   ".toml file")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--warm", type=int, default=1, help="untimed generations first (default 1)")
+    add_set_argument(p, "run, task, cone2, neat")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_speed_generation)
+
+
+def cmd_speed_engine(args: argparse.Namespace) -> int:
+    from conevo.task.throughput import engine_speed
+
+    result = engine_speed(args.env, args.trials, args.robots, args.iterations, args.repeats,
+                          args.model, parse_assignments(args.set),
+                          announce=lambda text: print(text, file=sys.stderr))
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    print(f"engine     {result['robot_steps_per_s'] / 1e6:8.2f} M robot-steps/s "
+          f"({result['threads']} threads, compile/load {result['compile_s']:.1f} s)")
+    print(f"reference  {result['reference_robot_steps_per_s'] / 1e6:8.3f} M robot-steps/s")
+    print(f"speed-up   {result['speedup']:8.1f} x")
+    return 0
+
+
+def cmd_speed_generation(args: argparse.Namespace) -> int:
+    from conevo.experiments.timing import generation_speed
+
+    result = generation_speed(args.method, args.env, args.profile, args.seed, args.warm,
+                              parse_assignments(args.set))
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    print(f"{args.method}: {result['team_trials']} team trials of {result['team_size']} "
+          f"robots, {result['robot_steps'] / 1e6:.1f} M robot-steps")
+    print(f"  engine alone  {result['engine_s']:8.2f} s "
+          f"({result['robot_steps_per_s'] / 1e6:.2f} M robot-steps/s)")
+    print(f"  generation    {result['generation_s']:8.2f} s "
+          f"(overhead {100 * result['overhead']:+.1f} %)")
+    return 0

@@ -1,0 +1,83 @@
+"""What ``--resume`` takes from a folder: the configuration stored there, and its checks.
+
+A run keeps its configuration in ``config.json``, a study in ``study.json``, a sweep in
+``sweep.json``, each with the version of conevo that wrote it. Resuming continues from that
+configuration: an option given again must agree with it, and those that do not are named
+(:func:`refuse_changes`); a folder without the file, a file of another version, or a damaged
+one stops the resume with one line naming the folder (:func:`read_record`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from conevo import __version__
+from conevo.storage import load_object, save_json
+
+#: How many differing options a refusal names before it counts the rest.
+SHOWN = 4
+
+
+def read_record(folder: Path, name: str, what: str, keys: tuple[str, ...] = (),
+                same_version: bool = True) -> dict[str, Any]:
+    """The JSON object ``folder/name`` with ``keys`` that describes the ``what`` (run, study,
+    sweep) in ``folder``; with ``same_version``, written by this version of conevo (a record
+    older than the version field counts as this version's)."""
+    path = folder / name
+    if not path.is_file():
+        raise ValueError(f"{folder} holds no {what} (no {name})")
+    record = load_object(path, keys)
+    version = record.get("version", __version__)
+    if same_version and version != __version__:
+        raise ValueError(f"{folder} holds a {what} of conevo {version}, this is conevo "
+                         f"{__version__}: resume it with that version, or give another --out")
+    return record
+
+
+def write_or_check(folder: Path, name: str, what: str, resume: bool, record: dict[str, Any],
+                   options: dict[str, Any], stored_options: Callable[[], dict[str, Any]]
+                   ) -> None:
+    """Write ``record`` (with this version) as ``folder/name`` for a new ``what``; where the
+    folder holds one already, refuse unless resuming, and refuse ``options`` that differ
+    from the stored ones (``stored_options()``)."""
+    if (folder / name).exists():
+        if not resume:
+            raise ValueError(f"{folder} already holds a {what}: use --resume, or another --out")
+        refuse_changes(folder, what, stored_options(), options)
+        return
+    save_json(folder / name, {**record, "version": __version__})
+
+
+def flatten(options: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested tables as ``section.key`` -> value (``{"task": {"walls": "torus"}}`` ->
+    ``{"task.walls": "torus"}``)."""
+    out: dict[str, Any] = {}
+    for key, value in options.items():
+        if isinstance(value, Mapping):
+            out.update(flatten(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
+
+
+def refuse_changes(folder: Path, what: str, stored: Mapping[str, Any],
+                   asked: Mapping[str, Any]) -> None:
+    """Raise ``ValueError`` naming each option whose value in ``asked`` differs from the one
+    ``stored`` (both option name -> value, as :func:`flatten` gives them)."""
+    missing = object()
+    changed = [k for k in dict.fromkeys([*stored, *asked])
+               if stored.get(k, missing) != asked.get(k, missing)]
+    if not changed:
+        return
+    shown = ", ".join(f"{k} (stored {_show(stored.get(k, missing), missing)}, "
+                      f"given {_show(asked.get(k, missing), missing)})" for k in changed[:SHOWN])
+    more = f" and {len(changed) - SHOWN} more" if len(changed) > SHOWN else ""
+    raise ValueError(f"{folder} holds a {what} of another configuration: {shown}{more}; "
+                     "resume without the options that differ, or give another --out")
+
+
+def _show(value: Any, missing: object) -> str:
+    return "unset" if value is missing else json.dumps(value)
