@@ -25,7 +25,10 @@ MEASURE = r"""
 import json, sys, time
 import numpy as np
 from conevo.task import engine
-from conevo.task.bench import random_team_batch
+try:
+    from conevo.task.random_team import random_team_batch
+except ImportError:  # an older tree
+    from conevo.task.bench import random_team_batch
 from conevo.task.environments import get_environment
 from conevo.task.params import TaskParams
 from conevo.task.scenario import draw_scenarios
@@ -37,17 +40,19 @@ env = get_environment(case["env"])
 rng = np.random.default_rng(case["seed"])
 if case["team"] is None:
     env, nets, trials = random_team_batch(params, case["env"], case["trials"], 10, 1, rng)
-else:
-    from conevo.experiments.teamfile import load_team
-    team = load_team(case["team"])
-    rows = team.rows_for(10) if team.team.size == 1 else team.team
+else:  # the team file's arrays only: an older tree may not know its task options
+    from conevo.networks import load_nets
+    with np.load(case["team"], allow_pickle=False) as arrays:
+        nets = load_nets({k[4:]: arrays[k] for k in arrays.files if k.startswith("net_")})
+        rows = np.asarray(arrays["team"], np.int64)
+    rows = np.repeat(rows, 10) if rows.size == 1 else rows
     scen = draw_scenarios(params, env, rows.size, case["trials"], rng)
     trials = Trials(np.tile(rows[None], (case["trials"], 1)), scen.robots[:, None],
                     scen.blocks[:, None], scen.keys[:, None])
-    nets = team.nets
 engine.warm_up()
-engine.simulate(params, env, nets, Trials(trials.team[:2], trials.robots[:2],
-                                         trials.blocks[:2], trials.keys[:2]))
+first = trials.rows if hasattr(trials, "rows") else trials.team
+engine.simulate(params, env, nets, Trials(first[:2], trials.robots[:2], trials.blocks[:2],
+                                         trials.keys[:2]))
 start = time.perf_counter()
 out = engine.simulate(params, env, nets, trials)
 wall = time.perf_counter() - start

@@ -518,6 +518,7 @@ def what_was_run(study: StudyResults) -> list[str]:
         rest = ", ".join(f"{k} = {v}" for k, v in sorted(section.items()) if k not in shown)
         lines += [f"{METHOD_NAMES[method]} options set by the profile beyond the table: "
                   f"{rest or 'none'} (the rest are the package defaults, Table III).", ""]
+    lines += fairness_lines(study, {**resolved, **task})
     budget = []
     for method in study.methods:
         runs = [r for r in study.runs if r.method == method]
@@ -579,6 +580,27 @@ def cooperation_section(study: StudyResults,
                   "difference, because that difference comes from the solo part of the task.",
                   ""]
     return lines
+
+
+def fairness_lines(study: StudyResults, task: dict) -> list[str]:
+    """The settings that decide whether the two methods meet on equal terms (decisions
+    P4-P7): the neuron model of each, CONE-2's elitism and delta coding, the fittest-team
+    rule."""
+    slope = task.get("sigmoid_slope")
+    biases = [name.replace("_", " ") + "es" for name in ("hidden_bias", "output_bias")
+              if task.get(name)]
+    bias_text = (f"CONE-2's networks have {' and '.join(biases)}" if biases
+                 else "CONE-2's networks have no biases")
+    neurons = (f"every unit of both methods has slope {slope}" if slope is not None else
+               "each method keeps its own unit: slope 1.0 for CONE-2, 4.9 for NEAT")
+    cone2 = study.profile.get("cone2", {})
+    k = int(study.profile.get("run", {}).get("reeval_lifetimes", 0))
+    fittest = (f"the best mean over {k} fresh lifetimes of each generation's best team" if k
+               else "the best single team trial of the run")
+    return [f"Fairness (decisions P4-P7): {neurons}; {bias_text}, NEAT's graphs their bias "
+            f"input. CONE-2 elitism {'on' if cone2.get('keep_elites') else 'off'}, delta coding "
+            f"at the full team {'on' if cone2.get('delta_on_stagnation_at_max') else 'off'}. "
+            f"The fittest team of a run is {fittest}.", ""]
 
 
 def decision_rules() -> list[str]:

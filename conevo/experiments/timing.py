@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from conevo.experiments.config import RunConfig, apply_overrides, load_profile, resolve
+from conevo.experiments.fittest import Reevaluated
 from conevo.experiments.run import Run, stream
 from conevo.task import engine
 from conevo.task.scenario import draw_scenarios
@@ -41,8 +42,9 @@ def time_generation(cfg: RunConfig, warm_generations: int = 1) -> dict[str, Any]
         run = Run(cfg, Path(tmp))
         strategy = run.method.make_strategy(stream(cfg.seed, 0))
         counters = {"team_trials": 0, "robot_steps": 0, "wall_s": 0.0, "best_ever": None}
+        fittest = Reevaluated(cfg.reeval_lifetimes) if cfg.reeval_lifetimes else None
         for g in range(warm_generations):
-            run._generation(strategy, g, counters)
+            run._generation(strategy, g, counters, fittest)
         generation = warm_generations
         cands = strategy.ask()
         scen = draw_scenarios(cfg.task, run.env, cfg.max_robots, cfg.lifetimes,
@@ -53,7 +55,7 @@ def time_generation(cfg: RunConfig, warm_generations: int = 1) -> dict[str, Any]
         engine_s = time.perf_counter() - start
         steps = out.robot_steps()
         start = time.perf_counter()
-        run._generation(strategy, generation, counters)
+        run._generation(strategy, generation, counters, fittest)
         generation_s = time.perf_counter() - start
     return {
         "method": cfg.method, "env": cfg.env, "profile": cfg.profile,

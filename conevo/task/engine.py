@@ -286,8 +286,9 @@ def think_graph(nets, rows, n, mind):
         if rows[m] != rows[0]:
             homogeneous = False
     together = homogeneous and count >= _LANES_FROM
+    # a robot whose inputs did not change still has them, and the bias, in its lane
     for m in range(n):
-        if changed[m] or together:
+        if changed[m]:
             for k in range(p):
                 act[k, m] = xt[k, m]
             act[p, m] = 1.0

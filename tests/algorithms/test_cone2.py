@@ -202,7 +202,7 @@ def test_keep_elites_carries_each_sub_populations_best_neurons_over_unchanged():
                      seed=11)
         cand = cone.ask()
         before, picks = cone.populations, cone._picks
-        fitness = np.sin(np.arange(cand.members.size)).reshape(cand.members.shape)
+        fitness = np.sin(np.arange(cand.rows.size)).reshape(cand.rows.shape)
         neuron_fit = credit_neurons(picks, fitness, "individual", 20)
         cone.tell(fitness)
         after = cone.populations

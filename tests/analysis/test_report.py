@@ -262,3 +262,21 @@ def test_the_paper_protocol_matches_the_paper_profile():
     for label, value, section, key in PAPER_PROTOCOL:
         if section in ("run", "task", "cone2"):
             assert profile[section].get(key, value) == value, label
+
+
+def test_the_report_names_the_settings_of_a_fair_comparison(tmp_path):
+    study = paper_like(tmp_path / "study")
+    record = json.loads((study / "study.json").read_text())
+    write_report(study, tmp_path / "plain")
+    plain = (tmp_path / "plain" / "report.md").read_text()
+    assert "each method keeps its own unit: slope 1.0 for CONE-2, 4.9 for NEAT" in plain
+    assert "CONE-2 elitism off" in plain and "the best single team trial" in plain
+    record["profile"]["task"].update(sigmoid_slope=4.9, hidden_bias=True)
+    record["profile"]["cone2"].update(keep_elites=True)
+    record["profile"]["run"].update(reeval_lifetimes=2)
+    (study / "study.json").write_text(json.dumps(record))
+    write_report(study, tmp_path / "fair")
+    fair = (tmp_path / "fair" / "report.md").read_text()
+    assert "every unit of both methods has slope 4.9; CONE-2's networks have hidden biases" in fair
+    assert "CONE-2 elitism on" in fair
+    assert "the best mean over 2 fresh lifetimes of each generation's best team" in fair

@@ -81,9 +81,9 @@ def test_reevaluation_chooses_the_reported_team_and_nothing_else(tmp_path, metho
     # the reported team is the recorded one: re-evaluated on its generation's stream it
     # gives the recorded mean
     team = load_team(reeval / "fittest_team.npz")
-    out = evaluate_team(cfg, team.nets, team.team, 2,
+    out = evaluate_team(cfg, team.nets, team.rows, 2,
                         stream(cfg.seed, REEVALUATION_STREAM, record["generation"] - 1))
-    assert out.selection_fitness()[0, : team.team.size].sum() == record["fitness"]
+    assert out.selection_fitness()[0, : team.rows.size].sum() == record["fitness"]
 
 
 def test_the_rules_can_pick_different_teams(tmp_path):
