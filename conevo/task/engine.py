@@ -320,7 +320,6 @@ def _think_of_kind(nets, rows, n, mind):
     return lambda nets, rows, n, mind: fn(nets, rows, n, mind)
 
 
-
 # ---------------------------------------------------------------------- (3) act
 @numba.njit(cache=True, error_model="numpy", inline="always")
 def own_step(task, out_x, out_y, key, t, i):
