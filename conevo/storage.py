@@ -141,6 +141,52 @@ def load_object(path: str | Path, keys: tuple[str, ...] = ()) -> dict[str, Any]:
     return obj
 
 
+def file_digest(path: str | Path) -> str:
+    """SHA-256 of a file's bytes; a missing file raises ``ValueError`` naming it."""
+    path = Path(path)
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except FileNotFoundError:
+        raise ValueError(f"{path} is missing") from None
+
+
+def _object_digest(obj: dict[str, Any]) -> str:
+    body = {k: v for k, v in obj.items() if k != _CHECKSUM}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
+def sealed(obj: dict[str, Any], folder: str | Path, files: tuple[str, ...]) -> dict[str, Any]:
+    """``obj`` with a seal: the SHA-256 of its own content and of each of ``files`` (names in
+    ``folder``), so that an edit of any of them after the seal is found by :func:`check_seal`.
+    A finished run seals its result files this way (a committed run may be edited by hand)."""
+    seal = {name: file_digest(Path(folder) / name) for name in files}
+    return {**obj, _CHECKSUM: {**seal, "": _object_digest(obj)}}
+
+
+def is_sealed(obj: dict[str, Any]) -> bool:
+    """Whether a JSON object carries the seal of :func:`sealed`."""
+    return _CHECKSUM in obj
+
+
+def check_seal(path: str | Path, obj: dict[str, Any]) -> bool:
+    """Verify the seal of the JSON object ``obj`` read from ``path`` (its files lie in the same
+    folder): ``False`` if it has none (written before seals existed), ``True`` if it and every
+    sealed file are as they were; otherwise ``ValueError`` naming the file that changed."""
+    path = Path(path)
+    seal = obj.get(_CHECKSUM)
+    if seal is None:
+        return False
+    if not isinstance(seal, dict) or not all(isinstance(v, str) for v in seal.values()):
+        raise ValueError(f"damaged file {path}: its checksum is not a table of digests")
+    if seal.get("") != _object_digest(obj):
+        raise ValueError(f"damaged file {path}: checksum mismatch (edited after it was written)")
+    for name, digest in seal.items():
+        if name and file_digest(path.parent / name) != digest:
+            raise ValueError(f"damaged file {path.parent / name}: checksum mismatch (edited "
+                             f"after {path.name} was written)")
+    return True
+
+
 def read_csv(path: str | Path, columns: tuple[str, ...]) -> list[dict[str, str]]:
     """The rows of a CSV file with a header that holds ``columns`` (it may hold more); a
     missing column, a row of the wrong length or a binary file is named damaged."""

@@ -8,7 +8,7 @@ team file given, each under the literal and the plausible reading::
 
     git worktree add /tmp/before <commit>
     python scripts/engine_side_by_side.py --tree before=/tmp/before --tree after=. \\
-        --team docs/results/quick-plausible/teams/env06-neat.npz:6 --json
+        --team docs/results/engine-teams/env06-neat-run00.npz:6 --json
 
 Only public functions that both trees have are used, so an older tree can be measured too.
 """

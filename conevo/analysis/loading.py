@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from conevo.storage import load_object, read_csv
+from conevo.storage import check_seal, load_object, read_csv
 
 METHODS = ("cone2", "neat")
 METHOD_NAMES = {"cone2": "CONE-2", "neat": "NEAT"}
@@ -153,6 +153,7 @@ def _load_run(folder: Path, key: tuple[int, str, int]) -> RunResult:
     if not final_path.exists():
         raise ValueError(f"{final_path} is missing but results.csv lists the run as finished")
     final = load_object(final_path, FINAL_FIELDS)
+    check_seal(final_path, final)
     if (final["env"], final["method"]) != key[:2]:
         raise ValueError(f"{final_path} belongs to env {final['env']} {final['method']}, "
                          f"not to the run {key} of results.csv")

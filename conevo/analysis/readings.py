@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from conevo.analysis.statistics import p_greater
+from conevo.analysis.statistics import p_greater, welch
 from conevo.storage import atomic_write, load_json
 
 COLUMNS = ("reading", "env", "method", "runs", "mean", "sd", "frac_positive", "random_floor",
@@ -86,7 +86,8 @@ def _column(rows: list[dict[str, str]], key: str) -> np.ndarray:
 
 #: Columns of ``gaps.csv``: per reading, environment and measure, CONE-2 against NEAT.
 GAP_COLUMNS = ("reading", "env", "measure", "cone2_mean", "neat_mean", "n_cone2", "n_neat",
-               "difference", "ci_low", "ci_high", "p_value", "neat_from")
+               "difference", "ci_low", "ci_high", "p_value", "neat_from", "cone2_change",
+               "p_cone2_change", "neat_change", "p_neat_change")
 #: The measures compared (columns of ``results.csv``).
 GAP_MEASURES = ("team_fitness", "cooperative_joins")
 
@@ -98,9 +99,9 @@ def method_gaps(sweep: Path, names: list[str]) -> list[dict[str, Any]]:
     A reading that ran CONE-2 only (an option of CONE-2's alone) is compared with the NEAT
     runs of the first reading, the sweep's baseline, which are the same runs NEAT would
     make under it (same task options, same seeds); ``neat_from`` names the reading used.
+    ``cone2_change`` and ``neat_change`` are each method's mean under the reading minus its
+    mean under the baseline, with two-sided Welch p-values: what moved the gap, and which way.
     """
-    from conevo.analysis.statistics import welch
-
     results = {name: _rows(sweep / "readings" / name / "results.csv") for name in names}
     out = []
     for name in names:
@@ -119,8 +120,22 @@ def method_gaps(sweep: Path, names: list[str]) -> list[dict[str, Any]]:
                             "cone2_mean": c.mean_a, "neat_mean": c.mean_b, "n_cone2": c.n_a,
                             "n_neat": c.n_b, "difference": c.difference, "ci_low": c.ci_low,
                             "ci_high": c.ci_high, "p_value": c.p_value,
-                            "neat_from": neat_from})
+                            "neat_from": neat_from,
+                            **_change(a, results[names[0]], env, "cone2", measure),
+                            **_change(b, results[names[0]], env, "neat", measure)})
     return out
+
+
+def _change(values: np.ndarray, baseline: list[dict[str, str]], env: int, method: str,
+            measure: str) -> dict[str, float]:
+    """``values`` against the baseline reading's runs of the same cell: the difference of the
+    means and its two-sided Welch p-value (NaN where the baseline lacks the cell)."""
+    base = _column(_cell(baseline, env, method), measure)
+    if base.size == 0 or np.isnan(base).any():
+        return {f"{method}_change": math.nan, f"p_{method}_change": math.nan}
+    c = welch(values, base)
+    return {f"{method}_change": float(values.mean() - base.mean()),
+            f"p_{method}_change": c.p_value}
 
 
 def _cell(rows: list[dict[str, str]], env: int, method: str) -> list[dict[str, str]]:

@@ -44,11 +44,13 @@ from conevo.experiments.resume import flatten, read_record, refuse_changes
 from conevo.experiments.teamfile import load_team, save_team
 from conevo.storage import (
     atomic_write,
+    check_seal,
     load_object,
     output_folder,
     output_path,
     read_csv,
     save_json,
+    sealed,
 )
 from conevo.task import engine
 from conevo.task.environments import get_environment
@@ -63,6 +65,9 @@ METRICS = ("generation", "best_fitness", "mean_fitness", "best_ever_fitness",
 CLOCK_COLUMNS = ("wall_s",)
 #: Keys of ``final.json`` that say which run wrote it.
 FINAL_IDENTITY = ("method", "env", "seed", "generations")
+#: The files of a finished run whose checksums ``final.json`` carries (with its own), so that a
+#: committed run edited by hand is found and run again, never used.
+SEALED_FILES = ("config.json", "metrics.csv", "fittest_team.npz")
 
 
 def stream(seed: int, *key: int) -> np.random.Generator:
@@ -116,8 +121,10 @@ def read_metrics(path: Path) -> list[dict[str, Any]]:
 
 def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
     """``final.json`` of the finished run in ``folder``; ``ValueError`` naming the file when
-    it or ``fittest_team.npz`` is missing, damaged, or written by another run (``identity``
-    gives the :data:`FINAL_IDENTITY` values the run must have)."""
+    it or ``fittest_team.npz`` is missing, damaged, written by another run (``identity``
+    gives the :data:`FINAL_IDENTITY` values the run must have), or when it or one of the
+    :data:`SEALED_FILES` changed after the run finished (a ``final.json`` written before
+    seals existed has none and is taken as it is)."""
     path = folder / "final.json"
     if not path.exists():
         raise ValueError(f"{path} is missing")
@@ -126,6 +133,7 @@ def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
     if wrong:
         raise ValueError(f"{path} belongs to another run ({wrong[0]} {final[wrong[0]]!r}, "
                          f"not {identity[wrong[0]]!r})")
+    check_seal(path, final)
     try:
         load_team(folder / "fittest_team.npz")
     except FileNotFoundError as exc:
@@ -262,8 +270,9 @@ class Run:
                 try:
                     return finished_result(self.folder, self.identity)
                 except ValueError as exc:
-                    sys.stderr.write(f"conevo: {exc}; recreating the results from the "
-                                     "newest checkpoint\n")
+                    sys.stderr.write(f"conevo: {exc}; running {self.folder.name} again "
+                                     "from its newest checkpoint (from the start if it has "
+                                     "none)\n")
             return self._evolve(resume, progress)
 
     def _evolve(self, resume: bool, progress: Callable[[int, int], None] | None
@@ -369,5 +378,5 @@ class Run:
         if fittest is not None:
             final["reevaluation"] = fittest.summary()
         save_team(self.folder / "fittest_team.npz", nets, rows, cfg.task)
-        save_json(self.final_path, final)
+        save_json(self.final_path, sealed(final, self.folder, SEALED_FILES))
         return final

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import io
+import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -25,7 +26,7 @@ from conevo.experiments.controls import study_controls
 from conevo.experiments.folders import FolderLock, clear_leftovers
 from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.run import finished_result
-from conevo.storage import atomic_write, output_folder, output_path, read_csv
+from conevo.storage import atomic_write, is_sealed, output_folder, output_path, read_csv
 from conevo.task.environments import ENVIRONMENTS
 from conevo.validation import check_int_option
 
@@ -164,14 +165,19 @@ class Study:
         """Result rows of the runs that are already done (a run whose result files are
         missing, damaged or another run's is not: resuming it recreates them)."""
         generations = self.profile["run"]["generations"]
-        rows = {}
+        rows, unsealed = {}, 0
         for s in self.specs:
             identity = {"method": s.method, "env": s.env, "seed": s.seed,
                         "generations": generations}
             try:
-                rows[s.key] = result_row(s, finished_result(Path(s.folder), identity))
+                final = finished_result(Path(s.folder), identity)
             except ValueError:
-                continue
+                continue  # the run says why when it runs again
+            rows[s.key] = result_row(s, final)
+            unsealed += not is_sealed(final)
+        if unsealed:
+            sys.stderr.write(f"conevo: {unsealed} finished runs in {self.out} carry no "
+                             "checksums (an older conevo wrote them): used as they are\n")
         return rows
 
     def write_results(self, rows: dict[tuple[int, str, int], dict[str, Any]]) -> None:

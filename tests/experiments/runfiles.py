@@ -14,7 +14,8 @@ def metrics(folder):
 
 
 def final(folder):
-    """``final.json`` without its wall time."""
+    """``final.json`` without its wall time and its seal."""
     data = json.loads((folder / "final.json").read_text())
     data.pop("wall_s")
+    data.pop("__sha256__")  # the seal covers the clock
     return data

@@ -139,7 +139,8 @@ def test_runs_finished_by_an_older_conevo_resume_with_empty_cooperation(tmp_path
     first = study(tmp_path, runs=1).execute(SerialExecutor())
     final_path = tmp_path / "runs" / "env06-neat-run00" / "final.json"
     final = json.loads(final_path.read_text())
-    for key in ("cooperative_joins", "co_hold_steps", "cooperative_fitness"):
+    for key in ("cooperative_joins", "co_hold_steps", "cooperative_fitness",
+                "__sha256__"):  # an older conevo wrote neither these nor a seal
         del final[key]
     final_path.write_text(json.dumps(final))
     again = study(tmp_path, runs=1).execute(Refuse(), resume=True)

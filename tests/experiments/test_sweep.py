@@ -60,6 +60,12 @@ def test_a_small_sweep_writes_its_summary(tmp_path):
         ("literal", "team_fitness"), ("literal", "cooperative_joins"),
         ("sigmoid_slope", "team_fitness"), ("sigmoid_slope", "cooperative_joins")]
     assert all(g["neat_from"] == g["reading"] for g in gaps)
+    # each method's change against the baseline (the first reading): none for the baseline,
+    # none for NEAT under the slope NEAT has anyway, CONE-2's mean difference otherwise
+    base, slope = gaps[0], gaps[2]
+    assert float(base["cone2_change"]) == 0 and float(slope["neat_change"]) == 0
+    assert float(slope["cone2_change"]) == pytest.approx(
+        float(slope["cone2_mean"]) - float(base["cone2_mean"]))
     # the same run seeds under every reading
     seeds = {name: [s.seed for s in study.specs] for name, study in sweep.studies.items()}
     assert seeds["literal"] == seeds["sigmoid_slope"]

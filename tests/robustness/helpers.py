@@ -63,6 +63,7 @@ def without_clock(rows):
 def final(folder):
     data = json.loads((folder / "final.json").read_text())
     data.pop("wall_s")
+    data.pop("__sha256__")  # the seal covers the clock
     return data
 
 

@@ -139,7 +139,7 @@ def deleted_team_of_a_finished_run(tmp_path, copy_of, finished, study, conevo):
     run = copy_of("cone2")
     (run / "fittest_team.npz").unlink()
     err = resume(conevo, "cone2", run)
-    assert "fittest_team.npz" in err and "recreating" in err
+    assert "fittest_team.npz is missing" in err and "running cone2-3 again" in err
     assert_same_run(run, finished("cone2"))
     assert json.loads((run / "final.json").read_text()) == \
         json.loads((finished("cone2") / "final.json").read_text())  # the clock too
@@ -166,7 +166,7 @@ def deleted_team_in_a_study(tmp_path, copy_of, finished, study, conevo):
     (run / "fittest_team.npz").unlink()
     code, _, err = conevo("study", "--profile", "smoke", "--envs", "1", "--runs", "1",
                           "--seed", "4", "--quiet", "--out", copy, "--resume")
-    assert code == 0 and "recreating" in err
+    assert code == 0 and "running env01-neat-run00 again" in err
     assert_same_run(run, study / "runs" / run.name)
     assert (team_arrays(run)["team"] == team_arrays(study / "runs" / run.name)["team"]).all()
 
