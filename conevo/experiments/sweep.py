@@ -128,6 +128,18 @@ def task_options(reading: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in reading.items() if k not in (*SECTION_TABLES, METHODS_KEY)}
 
 
+def _ordered(stored: Any) -> dict[str, dict[str, Any]]:
+    """The readings of ``sweep.json`` in their order: ``[name, options]`` pairs, or the object
+    an older conevo wrote (whose order, sorted by name, is all it kept)."""
+    if isinstance(stored, dict):
+        return stored
+    if not isinstance(stored, list) or not all(
+            isinstance(p, list) and len(p) == 2 and isinstance(p[0], str)
+            and isinstance(p[1], dict) for p in stored):
+        raise ValueError("readings must be [name, options] pairs")
+    return dict(stored)
+
+
 class Sweep:
     """A study per reading, in ``out/readings/<name>``; ``sweep.json`` records the sweep."""
 
@@ -182,17 +194,21 @@ class Sweep:
         out = output_path(out)
         record = read_record(out, "sweep.json", "sweep", RECORD_KEYS)
         try:
+            record["readings"] = _ordered(record["readings"])
             return cls(*(record[k] for k in RECORD_KEYS), out)
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"damaged file {out / 'sweep.json'}: {exc}") from None
 
     def _record(self) -> dict[str, Any]:
-        return {k: getattr(self, k) for k in RECORD_KEYS}
+        # the readings as [name, options] pairs: a JSON object's keys are written sorted, and
+        # the first reading is the baseline of gaps.csv
+        return {**{k: getattr(self, k) for k in RECORD_KEYS},
+                "readings": [[name, options] for name, options in self.readings.items()]}
 
     def options(self) -> dict[str, Any]:
         """The sweep as option -> value (``--readings``, ``reading.NAME.KEY``, ``task.walls``):
-        what a resume compares."""
-        return {"--readings": list(self.readings), **flatten(self.readings, "reading."),
+        what a resume compares (the names, not their order: the runs are the same)."""
+        return {"--readings": sorted(self.readings), **flatten(self.readings, "reading."),
                 **grid_options(self)}
 
     def prepare(self, resume: bool) -> None:

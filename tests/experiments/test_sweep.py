@@ -92,3 +92,17 @@ def test_a_reading_may_set_algorithm_options_and_pick_its_methods(tmp_path):
     with pytest.raises(ValueError, match="subpop_size"):
         Sweep(load_profile("smoke"), load_readings(str(path)), [1], ["cone2"], 1, 3,
               tmp_path / "t")
+
+
+def test_the_first_reading_stays_the_baseline_after_a_resume(tmp_path):
+    """sweep.json keeps the readings' order (a JSON object would sort them), so a resumed
+    sweep's gaps.csv measures every change against the same first reading."""
+    readings = load_readings("sigmoid_slope,literal")
+    Sweep(load_profile("smoke"), readings, [1], ["cone2", "neat"], 2, 3, tmp_path).execute(
+        SerialExecutor())
+    resumed = Sweep.from_options(tmp_path, resume=True)
+    assert list(resumed.readings) == ["sigmoid_slope", "literal"]
+    resumed.execute(SerialExecutor(), resume=True)
+    with open(tmp_path / "gaps.csv") as f:
+        gaps = list(csv.DictReader(f))
+    assert gaps[0]["reading"] == "sigmoid_slope" and float(gaps[0]["cone2_change"]) == 0
