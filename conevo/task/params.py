@@ -6,7 +6,8 @@ on construction (an unknown option or an impossible value raises ``ValueError`` 
 ``docs/model.md`` explains each option and the decision it follows.
 
 Named *model readings* (``MODELS``) are sets of options: ``literal`` is the defaults,
-``plausible`` the supported departures of ``docs/model.md`` (Model readings).
+``plausible`` and ``cooperative`` the supported departures of ``docs/model.md`` (Model
+readings).
 """
 
 from __future__ import annotations
@@ -217,10 +218,18 @@ def _check_type(name: str, value: Any, default: Any) -> None:
                 f"{len(default)} numbers")
 
 
-#: Named model readings: option sets on top of the defaults. ``plausible`` is the smallest set
-#: of departures with which both methods beat the random floor in environments 1 and 6
-#: (``docs/results/readings/``): a wrapping arena and Gaussian motor noise.
+#: Named model readings: option sets on top of the defaults; once shipped, a preset never
+#: changes meaning. ``plausible`` is the smallest set of departures with which both methods
+#: beat the random floor in environments 1 and 6 (``docs/results/readings/``): a wrapping
+#: arena and Gaussian motor noise. ``cooperative`` adds one neuron model for both methods
+#: (decisions P4) and the readings under which evolved teams come closest to joining blocks
+#: together (``docs/results/cooperation/``): the structure as a landmark, pushes that add up,
+#: a zone sensor and a holding input.
+_PLAUSIBLE = {"walls": "torus", "motor_noise": 0.005}
 MODELS: dict[str, dict[str, Any]] = {
     "literal": {},
-    "plausible": {"walls": "torus", "motor_noise": 0.005},
+    "plausible": _PLAUSIBLE,
+    "cooperative": {**_PLAUSIBLE, "sigmoid_slope": 4.9, "hidden_bias": True,
+                    "output_bias": True, "structure_visible": True, "group_motion": "sum",
+                    "zone_sensor": "binary", "holding_input": True},
 }

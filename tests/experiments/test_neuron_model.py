@@ -94,3 +94,19 @@ def test_the_bias_rule_of_each_format():
                 if bias in graphs.in_src[g, links]:
                     fed.add(int(graphs.order[g, c]))
             assert fed == outputs
+
+
+@pytest.mark.parametrize("method, kind", [("cone2", DenseNets), ("neat", GraphNets)])
+def test_the_cooperative_preset_gives_both_methods_one_neuron_model(monkeypatch, tmp_path,
+                                                                     method, kind):
+    """Slope 4.9 in every batch either engine path simulates, and a bias on every unit: the
+    dense networks' bias genes are drawn, and NEAT's graphs have their bias input anyway."""
+    cfg = config(method, **{"task.model": "cooperative", "generations": 1})
+    assert slopes_simulated(monkeypatch, cfg, tmp_path / method) == [(kind, 4.9)] * 2
+    nets = load_team(tmp_path / method / "fittest_team.npz").nets
+    if kind is DenseNets:
+        assert (nets.b_hid != 0).all() and (nets.b_out != 0).all()
+    else:  # the bias node, the slot after the inputs, feeds the graph
+        links = nets.in_src[0, : nets.in_start[0, nets.n_compute[0]]]
+        assert (links == nets.n_inputs).any()
+    assert cfg.task.n_inputs == 22 + 1 + 4  # the holding input and the four zone quadrants
