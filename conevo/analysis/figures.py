@@ -72,7 +72,7 @@ def figure4_png(study: StudyResults) -> bytes:
                  fontsize=9)
     ax.legend(fontsize=7, ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.14))
     fig.tight_layout()
-    return _png(fig)
+    return png_bytes(fig)
 
 
 def curves_png(study: StudyResults) -> bytes:
@@ -98,14 +98,22 @@ def team_size_png(study: StudyResults) -> bytes:
                    "CONE-2 team size over generations (mean +-1 sd over runs)")
 
 
-def _band(ax, runs: Sequence[RunResult], column: str, color: str, label: str) -> None:
-    """Mean +- sd over runs of one metrics column, aligned by generation."""
-    if not runs:
-        return
+def metrics_table(runs: Sequence[RunResult], column: str) -> np.ndarray:
+    """One metrics column of each run, a row per run aligned by generation (NaN after a
+    run's last generation)."""
     length = max(len(r.metrics[column]) for r in runs)
     table = np.full((len(runs), length), np.nan)
     for i, r in enumerate(runs):
         table[i, : len(r.metrics[column])] = r.metrics[column]
+    return table
+
+
+def _band(ax, runs: Sequence[RunResult], column: str, color: str, label: str) -> None:
+    """Mean +- sd over runs of one metrics column, aligned by generation."""
+    if not runs:
+        return
+    table = metrics_table(runs, column)
+    length = table.shape[1]
     count = np.sum(np.isfinite(table), axis=0)
     mean = np.nanmean(table, axis=0)
     sd = np.array([np.nanstd(col, ddof=1) if n >= 2 else 0.0
@@ -140,10 +148,11 @@ def _panels(envs: Sequence[int], draw, ylabel: str, title: str) -> bytes:
                    ncol=len(legend))
     fig.suptitle(title, fontsize=9)
     fig.tight_layout(rect=(0, 0.07, 1, 0.95))
-    return _png(fig)
+    return png_bytes(fig)
 
 
-def _png(fig: Figure) -> bytes:
+def png_bytes(fig: Figure) -> bytes:
+    """A figure as PNG bytes (the Agg canvas: no display needed)."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png")
     return buf.getvalue()

@@ -1,0 +1,96 @@
+"""The budget ladder's summary: rungs ordered by budget, the tests against the first rung, the
+figures, and one-line errors for a folder that is not a ladder or holds a damaged run."""
+
+import csv
+import json
+
+import pytest
+
+from conevo.analysis.budget import COLUMNS, load_ladder, write_ladder
+from tests.analysis.test_report import synthetic_study
+
+
+def rung(root, cone2, neat, generations, envs=(1, 6)):
+    """A hand-made study of ``generations`` x 600 team trials per run."""
+    folder = synthetic_study(root, cone2=lambda e: cone2, neat=lambda e: neat,
+                             control=lambda e: 0.2, runs=4, envs=envs)
+    record = json.loads((folder / "study.json").read_text())
+    record["profile"]["run"]["generations"] = generations
+    (folder / "study.json").write_text(json.dumps(record))
+    return folder
+
+
+@pytest.fixture
+def ladder(tmp_path):
+    """Two rungs named against their order: ``a_big`` has 5 times ``b_small``'s budget, and
+    CONE-2 gains 0.4 in fitness there while NEAT stays put."""
+    root = tmp_path / "ladder"
+    root.mkdir()
+    rung(root / "b_small", cone2=0.3, neat=0.5, generations=6)
+    rung(root / "a_big", cone2=0.7, neat=0.5, generations=30)
+    return root
+
+
+def rows_of(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_rungs_are_ordered_by_team_trials_per_run(ladder):
+    rungs = load_ladder(ladder)
+    assert [(r.name, r.team_trials) for r in rungs] == [("b_small", 3600), ("a_big", 18000)]
+
+
+def test_the_summary_tests_each_rung_against_the_first(ladder, tmp_path):
+    written = write_ladder(ladder, tmp_path / "out")
+    assert [p.name for p in written] == ["ladder.csv", "ladder.png", "ladder_team_size.png",
+                                         "ladder_curves.png"]
+    for png in written[1:]:
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = rows_of(written[0])
+    assert list(rows[0]) == list(COLUMNS)
+    cell = {(r["rung"], r["env"], r["method"]): r for r in rows}
+    assert len(cell) == 2 * 2 * 2
+    small, big = cell["b_small", "6", "cone2"], cell["a_big", "6", "cone2"]
+    assert small["p_fitness_vs_first"] == "nan"
+    assert float(small["fitness_mean"]) == pytest.approx(0.3, abs=0.03)
+    assert float(big["fitness_mean"]) == pytest.approx(0.7, abs=0.03)
+    assert float(big["p_fitness_vs_first"]) < 1e-4
+    assert float(cell["a_big", "6", "neat"]["p_fitness_vs_first"]) > 0.05
+    assert float(big["p_cone2_vs_neat"]) < 1e-4
+    assert int(big["runs"]) == int(big["planned"]) == 4
+    assert float(big["team_size_mean"]) == 10
+
+
+def test_a_damaged_run_stops_the_summary_and_writes_nothing(ladder, tmp_path, conevo):
+    (ladder / "a_big" / "runs" / "env06-neat-run02" / "final.json").unlink()
+    code, out, err = conevo("ladder", ladder, "--out", tmp_path / "out")
+    assert code == 2 and out == ""
+    assert len(err.strip().splitlines()) == 1 and "env06-neat-run02" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_out_that_is_a_file_is_one_line(ladder, tmp_path, conevo):
+    (tmp_path / "file").write_text("keep me")
+    code, _, err = conevo("ladder", ladder, "--out", tmp_path / "file" / "below")
+    assert code == 2 and "a part of the path is a file" in err
+    assert len(err.strip().splitlines()) == 1
+    assert (tmp_path / "file").read_text() == "keep me"
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda p: p, "no such ladder folder"),
+    (lambda p: (p.mkdir(), p)[1], "holds no study folder"),
+])
+def test_a_folder_that_is_not_a_ladder_is_one_line(tmp_path, conevo, make, message):
+    folder = make(tmp_path / "nothing")
+    code, out, err = conevo("ladder", folder)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_command_writes_into_the_ladder_folder_by_default(ladder, conevo):
+    code, out, err = conevo("ladder", ladder)
+    assert code == 0
+    assert out.split() == [str(ladder / n) for n in ("ladder.csv", "ladder.png",
+                                                     "ladder_team_size.png",
+                                                     "ladder_curves.png")]
