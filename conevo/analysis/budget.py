@@ -44,7 +44,7 @@ COLUMNS = ("rung", "team_trials", "env", "method", "runs", "planned", "fitness_m
 REFERENCES = (("floors", "team_fitness", "random floor", "k", "-"),
               ("ceilings", "solo_ceiling", "solo ceiling", "#9467bd", ":"),
               ("ceilings", "team_fitness", "scripted ceiling", "g", "--"))
-RUNG_SHADES = ("#c6dbef", "#6baed6", "#2171b5", "#08306b")
+RUNG_SHADES = ("#9ecae1", "#4292c6", "#08519c", "#08306b")
 
 
 @dataclass(frozen=True)
@@ -201,7 +201,10 @@ def _over_generations(rungs: list[Rung], methods: tuple[str, ...], column: str, 
                 if not runs:
                     continue
                 table = metrics_table(runs, column)
-                ax.plot(np.arange(1, table.shape[1] + 1), np.nanmean(table, axis=0), lw=1.2,
+                # rungs share seeds, so a run's first generations coincide at every rung:
+                # the smaller rungs are drawn wider, underneath
+                ax.plot(np.arange(1, table.shape[1] + 1), np.nanmean(table, axis=0),
+                        lw=max(0.8, 3.2 - 1.6 * k),
                         color=RUNG_SHADES[min(k, len(RUNG_SHADES) - 1)],
                         label=f"{rung.name} ({len(runs)} runs)")
             ax.set_xscale("log")
@@ -227,10 +230,12 @@ def write_ladder(folder: str | Path, out: str | Path | None = None) -> list[Path
         "ladder.png": ladder_png(rungs),
         "ladder_team_size.png": _over_generations(
             rungs, ("cone2",), "team_size", "robots",
-            "CONE-2 team size over generations at each rung (mean over runs)", (0, 11)),
+            "CONE-2 team size over generations at each rung (mean over runs; the rungs share "
+            "seeds)", (0, 11)),
         "ladder_curves.png": _over_generations(
             rungs, METHODS, "best_team_fitness", "best team's fitness",
-            "Best team fitness over generations at each rung (mean over runs)", (0, 1.05)),
+            "Best team fitness over generations at each rung (mean over runs; the rungs share "
+            "seeds)", (0, 1.05)),
     }
     output_folder(out)
     write_csv(out / "ladder.csv", rows, COLUMNS)
