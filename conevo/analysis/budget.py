@@ -133,7 +133,8 @@ def ladder_rows(rungs: list[Rung]) -> list[dict[str, Any]]:
 
 
 def _envs(rungs: list[Rung]) -> list[int]:
-    return sorted({e for r in rungs for e in r.study.envs})
+    """The environments with a finished run in some rung (a rung just started has none)."""
+    return sorted({run.env for r in rungs for run in r.study.runs})
 
 
 def ladder_png(rungs: list[Rung]) -> bytes:
@@ -225,6 +226,8 @@ def write_ladder(folder: str | Path, out: str | Path | None = None) -> list[Path
     everything is read before anything is written. Returns the paths written."""
     out = output_path(folder if out is None else out)
     rungs = load_ladder(folder)
+    if not _envs(rungs):
+        raise ValueError(f"{folder}: no rung has a finished run yet")
     rows = ladder_rows(rungs)
     figures = {
         "ladder.png": ladder_png(rungs),

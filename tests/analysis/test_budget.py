@@ -62,6 +62,24 @@ def test_the_summary_tests_each_rung_against_the_first(ladder, tmp_path):
     assert float(big["team_size_mean"]) == 10
 
 
+def test_a_rung_without_finished_runs_is_left_out_of_the_figures(ladder, tmp_path):
+    started = rung(ladder / "c_started", cone2=0.5, neat=0.5, generations=60, envs=(1, 6, 10))
+    (started / "results.csv").write_text("env,method,run,team_fitness\n")
+    rows = rows_of(write_ladder(ladder, tmp_path / "out")[0])
+    assert {r["rung"] for r in rows} == {"b_small", "a_big"}
+    assert {r["env"] for r in rows} == {"1", "6"}
+
+
+def test_a_ladder_without_any_finished_run_is_one_line(tmp_path, conevo):
+    root = tmp_path / "ladder"
+    root.mkdir()
+    started = rung(root / "x1", cone2=0.5, neat=0.5, generations=6)
+    (started / "results.csv").write_text("env,method,run,team_fitness\n")
+    code, _, err = conevo("ladder", root)
+    assert code == 2 and "no rung has a finished run yet" in err
+    assert not (root / "ladder.csv").exists()
+
+
 def test_a_damaged_run_stops_the_summary_and_writes_nothing(ladder, tmp_path, conevo):
     (ladder / "a_big" / "runs" / "env06-neat-run02" / "final.json").unlink()
     code, out, err = conevo("ladder", ladder, "--out", tmp_path / "out")
