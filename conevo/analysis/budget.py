@@ -30,10 +30,10 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from conevo.analysis.figures import COLORS, metrics_table, png_bytes
+from conevo.analysis.figures import COLORS, metrics_table, png_bytes, shared_legend
 from conevo.analysis.loading import METHOD_NAMES, METHODS, RunResult, StudyResults, load_study
 from conevo.analysis.readings import write_csv
-from conevo.analysis.statistics import welch
+from conevo.analysis.statistics import mean_sd, welch
 from conevo.storage import atomic_write, output_folder, output_path
 
 COLUMNS = ("rung", "team_trials", "env", "method", "runs", "planned", "fitness_mean",
@@ -86,17 +86,6 @@ def _values(runs: list[RunResult], key: str) -> list[float]:
     return [v for v in (r.cooperation(key) for r in runs) if v is not None]
 
 
-def _p(a: list[float], b: list[float]) -> float:
-    return welch(a, b).p_value if len(a) >= 2 and len(b) >= 2 else math.nan
-
-
-def _stat(values: list[float]) -> tuple[float, float]:
-    arr = np.asarray(values, float)
-    if not arr.size:
-        return math.nan, math.nan
-    return float(arr.mean()), float(arr.std(ddof=1)) if arr.size > 1 else math.nan
-
-
 def ladder_rows(rungs: list[Rung]) -> list[dict[str, Any]]:
     """One row per rung x environment x method with finished runs (:data:`COLUMNS`)."""
     rows = []
@@ -111,8 +100,8 @@ def ladder_rows(rungs: list[Rung]) -> list[dict[str, Any]]:
                     continue
                 coop = _values(runs, "cooperative_joins")
                 base = first.select(env, method)
-                fit_mean, fit_sd = _stat(fitness[method])
-                coop_mean, coop_sd = _stat(coop)
+                fit_mean, fit_sd, _ = mean_sd(fitness[method])
+                coop_mean, coop_sd, _ = mean_sd(coop)
                 rows.append({
                     "rung": rung.name, "team_trials": rung.team_trials, "env": env,
                     "method": method, "runs": len(runs),
@@ -122,12 +111,13 @@ def ladder_rows(rungs: list[Rung]) -> list[dict[str, Any]]:
                     "team_size_mean": float(np.mean([r.final["team_size"] for r in runs])),
                     "wall_s_per_run": round(float(np.mean([r.final["wall_s"] for r in runs])),
                                             1),
-                    "p_cone2_vs_neat": _p(fitness["cone2"], fitness["neat"]),
-                    "p_fitness_vs_first": (math.nan if study is first else
-                                           _p(fitness[method], _values(base, "team_fitness"))),
+                    "p_cone2_vs_neat": welch(fitness["cone2"], fitness["neat"]).p_value,
+                    "p_fitness_vs_first": (
+                        math.nan if study is first else
+                        welch(fitness[method], _values(base, "team_fitness")).p_value),
                     "p_cooperation_vs_first": (
                         math.nan if study is first else
-                        _p(coop, _values(base, "cooperative_joins"))),
+                        welch(coop, _values(base, "cooperative_joins")).p_value),
                 })
     return rows
 
@@ -177,12 +167,7 @@ def ladder_png(rungs: list[Rung]) -> bytes:
         ax_coop.set_ylim(bottom=0)
     for ax in axes[-1]:
         ax.set_xlabel("team trials per run (log)", fontsize=8)
-    handles = {}
-    for ax in axes.flat:
-        for handle, label in zip(*ax.get_legend_handles_labels()):
-            handles.setdefault(label, handle)
-    fig.legend(list(handles.values()), list(handles), loc="lower center", fontsize=7,
-               ncol=len(handles))
+    shared_legend(fig, axes)
     fig.suptitle("Final fittest teams against the budget (dots: runs; lines: means)",
                  fontsize=9)
     fig.tight_layout(rect=(0, 0.06, 1, 0.96))

@@ -139,6 +139,14 @@ def _panels(envs: Sequence[int], draw, ylabel: str, title: str) -> bytes:
         ax.set_xlabel("generation", fontsize=8)
     for ax in axes[:, 0]:
         ax.set_ylabel(ylabel, fontsize=8)
+    shared_legend(fig, axes)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.95))
+    return png_bytes(fig)
+
+
+def shared_legend(fig: Figure, axes: np.ndarray) -> None:
+    """One legend below the panels: each label once, with the first handle drawn for it."""
     legend = {}
     for ax in axes.flat:
         for handle, label in zip(*ax.get_legend_handles_labels()):
@@ -146,9 +154,6 @@ def _panels(envs: Sequence[int], draw, ylabel: str, title: str) -> bytes:
     if legend:
         fig.legend(list(legend.values()), list(legend), loc="lower center", fontsize=7,
                    ncol=len(legend))
-    fig.suptitle(title, fontsize=9)
-    fig.tight_layout(rect=(0, 0.07, 1, 0.95))
-    return png_bytes(fig)
 
 
 def png_bytes(fig: Figure) -> bytes:
