@@ -182,10 +182,12 @@ def _over_generations(rungs: list[Rung], methods: tuple[str, ...], column: str, 
     axes = fig.subplots(len(envs), len(methods), squeeze=False)
     for row, env in zip(axes, envs):
         for ax, method in zip(row, methods):
+            drawn = False
             for k, rung in enumerate(rungs):
                 runs = rung.study.select(env, method)
                 if not runs:
                     continue
+                drawn = True
                 table = metrics_table(runs, column)
                 # rungs share seeds, so a run's first generations coincide at every rung:
                 # the smaller rungs are drawn wider, underneath
@@ -198,7 +200,11 @@ def _over_generations(rungs: list[Rung], methods: tuple[str, ...], column: str, 
             ax.set_title(f"{METHOD_NAMES[method]}, environment {env}", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.set_ylabel(ylabel, fontsize=8)
-            ax.legend(fontsize=6)
+            if drawn:
+                ax.legend(fontsize=6)
+            else:  # a cell no rung has finished yet (a third environment just started)
+                ax.text(0.5, 0.5, "no finished run yet", ha="center", va="center",
+                        transform=ax.transAxes, fontsize=8, color="0.5")
     for ax in axes[-1]:
         ax.set_xlabel("generation (log)", fontsize=8)
     fig.suptitle(title, fontsize=9)

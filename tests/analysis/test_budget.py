@@ -3,6 +3,7 @@ figures, and one-line errors for a folder that is not a ladder or holds a damage
 
 import csv
 import json
+import warnings
 
 import pytest
 
@@ -68,6 +69,19 @@ def test_a_rung_without_finished_runs_is_left_out_of_the_figures(ladder, tmp_pat
     rows = rows_of(write_ladder(ladder, tmp_path / "out")[0])
     assert {r["rung"] for r in rows} == {"b_small", "a_big"}
     assert {r["env"] for r in rows} == {"1", "6"}
+
+
+def test_a_cell_only_one_method_has_run_draws_an_empty_panel_without_warnings(ladder, tmp_path):
+    third = rung(ladder / "c_third", cone2=0.6, neat=0.5, generations=60, envs=(1, 6, 10))
+    results = third / "results.csv"
+    lines = results.read_text().splitlines(keepends=True)
+    results.write_text("".join(l for l in lines if not l.startswith("10,neat,")))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        written = write_ladder(ladder, tmp_path / "out")
+    rows = rows_of(written[0])
+    assert {(r["env"], r["method"]) for r in rows if r["rung"] == "c_third"} == {
+        ("1", "cone2"), ("1", "neat"), ("6", "cone2"), ("6", "neat"), ("10", "cone2")}
 
 
 def test_a_ladder_without_any_finished_run_is_one_line(tmp_path, conevo):
