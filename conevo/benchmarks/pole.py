@@ -42,7 +42,7 @@ from conevo.networks import (
     dense_forward_team,
     graph_forward_row,
 )
-from conevo.validation import is_real
+from conevo.validation import is_int, is_real
 
 GRAVITY = -9.8
 MASS_CART = 1.0
@@ -71,6 +71,8 @@ GRID_HALF_RANGES = (2.16, 1.35, 0.06283152, 0.15009752)
 #: ESP presets burst after this many stagnant generations: the ``b = 10`` of the ESP port
 #: edmore/cooperative-coevolution (``esp-serial``); Gomez's Java port uses 20.
 ESP_BURST_AFTER = 10
+#: Hidden units (sub-populations) of the ESP presets: Gomez's code's default.
+ESP_HIDDEN = 10
 
 
 @numba.njit(cache=True)
@@ -241,6 +243,9 @@ class _DoublePole(BenchmarkTask):
     ``graph_bias`` is the value a graph network's bias node holds during an episode:
     :data:`GRAPH_BIAS_INPUT` (NEAT C++ loads 0.5 into it, ``CartPole::evalNet``), or 1.0, the
     :mod:`conevo.networks.graph` convention (``candidate.network().activate`` uses 1.0).
+    ``esp_hidden`` is the number of hidden units of the ESP preset's network, one
+    sub-population each (:data:`ESP_HIDDEN`); the population is ``esp_hidden`` times the
+    preset's ``subpop_size``.
     """
 
     velocities: bool = True
@@ -250,12 +255,17 @@ class _DoublePole(BenchmarkTask):
     #: Steps of one generalisation episode.
     generalization_steps = 1_000
 
-    def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, budget: int | None = None) -> None:
+    def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, budget: int | None = None,
+                 esp_hidden: int = ESP_HIDDEN) -> None:
         super().__init__(budget)
         if not is_real(graph_bias) or not np.isfinite(graph_bias):
             raise ValueError(f"{self.name} task.graph_bias must be a finite number, "
                              f"got {graph_bias!r}")
+        if not is_int(esp_hidden) or esp_hidden < 1:
+            raise ValueError(f"{self.name} task.esp_hidden must be a positive integer, "
+                             f"got {esp_hidden!r}")
         self.graph_bias = float(graph_bias)
+        self.esp_hidden = int(esp_hidden)
 
     def _nets(self, candidates: Candidates) -> tuple[DenseNets | GraphNets, np.ndarray]:
         if candidates.team_size != 1:
@@ -301,10 +311,10 @@ class DoublePoleVelocities(_DoublePole):
                           {"best_steps": int(steps.max())})
 
     def esp_config(self, **overrides: Any) -> ESPConfig:
-        """Gomez's ESP code on 7 inputs (6 sensors and the constant 0.5): 10 feed-forward
-        hidden units of 20 neurons each (a population of 200, 200 networks per generation),
-        bursts after :data:`ESP_BURST_AFTER` stagnant generations."""
-        return esp_preset(DenseLayout(7, 10, 1), overrides, subpop_size=20,
+        """Gomez's ESP code on 7 inputs (6 sensors and the constant 0.5): ``esp_hidden`` (10)
+        feed-forward hidden units of 20 neurons each (a population of 200, 200 networks per
+        generation), bursts after :data:`ESP_BURST_AFTER` stagnant generations."""
+        return esp_preset(DenseLayout(7, self.esp_hidden, 1), overrides, subpop_size=20,
                           burst_after=ESP_BURST_AFTER)
 
     def neat_config(self, **overrides: Any) -> NEATConfig:
@@ -347,8 +357,9 @@ class DoublePoleNoVelocities(_DoublePole):
     required_generalization = 200
 
     def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, champion: str = "species",
-                 count: str = "to_winner", budget: int | None = None) -> None:
-        super().__init__(graph_bias, budget)
+                 count: str = "to_winner", budget: int | None = None,
+                 esp_hidden: int = ESP_HIDDEN) -> None:
+        super().__init__(graph_bias, budget, esp_hidden)
         for option, value, choices in (("champion", champion, CHAMPION_CHOICES),
                                        ("count", count, COUNT_CHOICES)):
             if value not in choices:
@@ -397,10 +408,11 @@ class DoublePoleNoVelocities(_DoublePole):
                            "generalization": generalization})
 
     def esp_config(self, **overrides: Any) -> ESPConfig:
-        """Gomez's ESP code on 4 inputs (3 sensors and the constant 0.5): 10 hidden units with
-        an Elman context, 100 neurons each (a population of 1,000, 1,000 networks per
-        generation), bursts after :data:`ESP_BURST_AFTER` stagnant generations."""
-        return esp_preset(DenseLayout(4, 10, 1, context=True), overrides, subpop_size=100,
+        """Gomez's ESP code on 4 inputs (3 sensors and the constant 0.5): ``esp_hidden`` (10)
+        hidden units with an Elman context, 100 neurons each (a population of 1,000, 1,000
+        networks per generation), bursts after :data:`ESP_BURST_AFTER` stagnant generations."""
+        return esp_preset(DenseLayout(4, self.esp_hidden, 1, context=True), overrides,
+                          subpop_size=100,
                           burst_after=ESP_BURST_AFTER)
 
     def neat_config(self, **overrides: Any) -> NEATConfig:

@@ -247,6 +247,17 @@ def test_make_strategy_gives_the_presets_with_overrides():
         dpv.make_strategy("neat", 0, {"pop_size": 0})
 
 
+def test_esp_hidden_sets_the_number_of_subpopulations():
+    wide = DoublePoleVelocities(esp_hidden=20).esp_config()
+    assert (wide.layout.n_hidden, wide.layout.n_inputs, wide.trials_per_generation) == (20, 7, 200)
+    narrow = DoublePoleNoVelocities(esp_hidden=5).esp_config()
+    assert narrow.layout.n_hidden == 5 and narrow.layout.context
+    assert DoublePoleVelocities().esp_config().layout.n_hidden == 10
+    for bad in (0, -3, 2.5, "ten", True):
+        with pytest.raises(ValueError, match="task.esp_hidden must be a positive integer"):
+            DoublePoleVelocities(esp_hidden=bad)
+
+
 def test_teams_are_refused():
     nets = GraphNets.from_specs([GraphSpec(6, 1, ())] * 4)
     with pytest.raises(ValueError, match="single networks"):
