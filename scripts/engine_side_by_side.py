@@ -53,9 +53,10 @@ engine.warm_up()
 first = trials.rows if hasattr(trials, "rows") else trials.team
 engine.simulate(params, env, nets, Trials(first[:2], trials.robots[:2], trials.blocks[:2],
                                          trials.keys[:2]))
-start = time.perf_counter()
+clock = time.process_time if case["cpu"] else time.perf_counter
+start = clock()
 out = engine.simulate(params, env, nets, trials)
-wall = time.perf_counter() - start
+wall = clock() - start
 skipped = out.skipped_share() if hasattr(out, "skipped_share") else None
 print(json.dumps({"robot_steps": int(out.robot_steps()), "wall_s": wall,
                   "team_fitness": float(out.team_fitness.mean()), "skipped_share": skipped,
@@ -81,19 +82,25 @@ def main() -> None:
     parser.add_argument("--iterations", type=int, default=3000)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--models", default="literal,plausible",
+                        help="model readings, comma-separated")
+    parser.add_argument("--no-random", action="store_true", help="evolved teams only")
+    parser.add_argument("--cpu", action="store_true",
+                        help="time by CPU seconds (process_time), for a machine that is busy")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     trees = dict(t.split("=", 1) for t in args.tree)
     cases = []
-    for model in ("literal", "plausible"):
-        cases.append({"name": f"random, {model}", "model": model, "env": 3, "team": None})
+    for model in args.models.split(","):
+        if not args.no_random:
+            cases.append({"name": f"random, {model}", "model": model, "env": 3, "team": None})
         for spec in args.team:
             path, _, env = spec.rpartition(":")
             cases.append({"name": f"{os.path.basename(path)}, {model}", "model": model,
                           "env": int(env), "team": os.path.abspath(path)})
     rows = []
     for case in cases:
-        case.update(trials=args.trials, iterations=args.iterations, seed=0)
+        case.update(trials=args.trials, iterations=args.iterations, seed=0, cpu=args.cpu)
         best: dict[str, dict] = {}
         for _ in range(args.rounds):
             for name, tree in trees.items():

@@ -264,99 +264,46 @@ def lanes_for(n: int) -> int:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def gather_lanes(w_in, b_hid, w_out, b_out, rows, n, tw_in, tb_hid, tw_out, tb_out):
-    """Copy the networks ``rows[:n]`` into team-major arrays, member index innermost.
+def dense_forward_members(nets, rows, n, due, xt, stable, out, work):
+    """One step of the batch networks ``rows[m]`` of the team members ``m < n`` marked in
+    ``due`` (no context), member by member, each then marked ``stable`` (a dense network has
+    no state: its outputs are a fixed point of its inputs). ``nets`` holds the batch's
+    arrays ``w_in``, ``b_hid``, ``w_out``, ``b_out`` and its ``slope``.
 
-    ``tw_in [I, H, M]``, ``tb_hid [H, M]``, ``tw_out [H, O, M]``, ``tb_out [O, M]`` with
-    ``M >= n`` lanes; unused lanes get zero weights.
+    Reads the inputs ``xt[:, m]`` and writes ``out[:, m]`` with the operations of
+    :func:`dense_forward_numpy` (the NumPy reference's) in the same order, so the two give
+    the same bits; an input that is zero is skipped (adding +0.0 changes no sum), which
+    makes sparse sensor vectors cheap. ``work [1, H]`` is scratch: the hidden units,
+    contiguous so that a neuron layer is one SIMD loop. It calls no compiled function that
+    LLVM does not inline, which lets LLVM prune every reference count of its arrays
+    (docs/performance.md).
     """
-    tw_in[:] = 0.0
-    tb_hid[:] = 0.0
-    tw_out[:] = 0.0
-    tb_out[:] = 0.0
-    for m in range(n):
-        net = rows[m]
-        for i in range(w_in.shape[1]):
-            for j in range(w_in.shape[2]):
-                tw_in[i, j, m] = w_in[net, i, j]
-        for j in range(w_in.shape[2]):
-            tb_hid[j, m] = b_hid[net, j]
-            for k in range(w_out.shape[2]):
-                tw_out[j, k, m] = w_out[net, j, k]
-        for k in range(w_out.shape[2]):
-            tb_out[k, m] = b_out[net, k]
-
-
-@numba.njit(cache=True, error_model="numpy")
-def dense_forward_lanes(tw_in, tb_hid, tw_out, tb_out, slope, xt, hidden, out):
-    """One step of a team of dense networks (no context) in team-major layout, in place.
-
-    ``xt [I, M]`` inputs, ``hidden [H, M]``, ``out [O, M]``; every loop runs over the member
-    lanes innermost, so the team is one stream of SIMD operations instead of many short
-    dependent chains. Each member's sums still run input by input in index order, exactly as
-    :func:`dense_forward_numpy` adds them, so the bits are the same; an input that is zero
-    for every member is skipped (adding +0.0 changes no sum), which makes sparse sensor
-    vectors cheap.
-    """
-    n_in, n_hid, lanes = tw_in.shape
-    n_out = tw_out.shape[1]
-    for j in range(n_hid):
-        for m in range(lanes):
-            hidden[j, m] = tb_hid[j, m]
-    for i in range(n_in):
-        live = False
-        for m in range(lanes):
-            if xt[i, m] != 0.0:
-                live = True
-        if not live:
-            continue
-        for j in range(n_hid):
-            for m in range(lanes):
-                hidden[j, m] += xt[i, m] * tw_in[i, j, m]
-    flat = hidden.reshape(-1)  # one long loop of independent units vectorises best
-    for q in range(flat.shape[0]):
-        flat[q] = sigmoid(flat[q], slope)
-    for k in range(n_out):
-        for m in range(lanes):
-            out[k, m] = tb_out[k, m]
-    for j in range(n_hid):
-        for k in range(n_out):
-            for m in range(lanes):
-                out[k, m] += hidden[j, m] * tw_out[j, k, m]
-    flat = out.reshape(-1)
-    for q in range(flat.shape[0]):
-        flat[q] = sigmoid(flat[q], slope)
-
-
-@numba.njit(cache=True, error_model="numpy")
-def dense_forward_member(w_in, b_hid, w_out, b_out, slope, net, xt, m, hidden, out):
-    """One step of batch network ``net`` for member ``m`` of a team-major layout (no context).
-
-    Reads the inputs ``xt[:, m]`` and writes ``out[:, m]``, like one lane of
-    :func:`dense_forward_lanes` and with the same operations in the same order, so the two
-    give the same bits; ``hidden [H]`` is scratch. It lets a team evaluate only the members
-    whose inputs changed.
-    """
+    w_in, b_hid, w_out, b_out, slope = nets.w_in, nets.b_hid, nets.w_out, nets.b_out, nets.slope
     n_in = w_in.shape[1]
     n_hid = w_in.shape[2]
     n_out = w_out.shape[2]
-    for j in range(n_hid):
-        hidden[j] = b_hid[net, j]
-    for i in range(n_in):
-        xi = xt[i, m]
-        if xi != 0.0:
-            for j in range(n_hid):
-                hidden[j] += xi * w_in[net, i, j]
-    for j in range(n_hid):
-        hidden[j] = sigmoid(hidden[j], slope)
-    for k in range(n_out):
-        out[k, m] = b_out[net, k]
-    for j in range(n_hid):
-        hj = hidden[j]
+    for m in range(n):
+        if not due[m]:
+            continue
+        net = rows[m]
+        for j in range(n_hid):
+            work[0, j] = b_hid[net, j]
+        for i in range(n_in):
+            xi = xt[i, m]
+            if xi != 0.0:
+                for j in range(n_hid):
+                    work[0, j] += xi * w_in[net, i, j]
+        for j in range(n_hid):
+            work[0, j] = sigmoid(work[0, j], slope)
         for k in range(n_out):
-            out[k, m] += hj * w_out[net, j, k]
-    for k in range(n_out):
-        out[k, m] = sigmoid(out[k, m], slope)
+            out[k, m] = b_out[net, k]
+        for j in range(n_hid):
+            hj = work[0, j]
+            for k in range(n_out):
+                out[k, m] += hj * w_out[net, j, k]
+        for k in range(n_out):
+            out[k, m] = sigmoid(out[k, m], slope)
+        stable[m] = True
 
 
 def dense_forward_numpy(nets: DenseNets, x: np.ndarray, hidden: np.ndarray) -> np.ndarray:

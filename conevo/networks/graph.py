@@ -262,49 +262,82 @@ def graph_forward(order, n_compute, in_start, in_src, in_w, slope, act):
                       slope, 0, act.reshape((1,) + act.shape), 0)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def graph_forward_lanes(order, n_compute, in_start, in_src, in_w, slope, net, act, changed):
-    """One step of graph ``net`` run by a whole team at once, in place on ``act [slots+1, M]``.
+#: A homogeneous team runs its graph for all members at once (lanes) when at least this
+#: many members are due, member by member otherwise (both give the same bits).
+LANES_FROM = 4
 
-    Every member (lane) runs the same graph with its own activations (inputs and bias already
-    written; row ``slots`` is scratch), the lanes innermost, so a homogeneous team is one
-    stream of SIMD operations. ``changed[m]`` is set to whether any node of lane m took a new
-    value (a lane that did not, and whose inputs repeat, is at a fixed point).
-    Each lane adds its links in the same order as :func:`graph_forward_row`: the same bits.
+
+@numba.njit(cache=True, error_model="numpy")
+def graph_forward_members(nets, rows, n, due, xt, stable, out, work):
+    """One step of the batch graphs ``rows[m]`` of the team members ``m < n`` marked in
+    ``due``, in place on their activations ``work [slots+1, M]`` (one lane per member; the
+    last row is scratch). ``nets`` holds the batch's arrays ``order``, ``n_compute``,
+    ``in_start``, ``in_src``, ``in_w``, its ``slope`` and ``n_pool`` (the sensor inputs).
+
+    Each due member gets its inputs ``xt[:, m]`` and the bias, is stepped, and its outputs
+    go to ``out[:, m]``; ``stable[m]`` says whether no node took a new value (with the same
+    inputs, the next step would then repeat this one). A homogeneous team with at least
+    :data:`LANES_FROM` due members runs its one graph for all lanes at once, the lanes
+    innermost (one stream of SIMD operations; a lane not due recomputes its own fixed point
+    from its unchanged inputs and state, which leaves it as it was); otherwise member by
+    member. Either way each member adds its links in the same order as
+    :func:`graph_forward_row`: the same bits. One function that calls no compiled function
+    that is not inlined, so that LLVM prunes the reference counts of its arrays
+    (docs/performance.md).
     """
-    lanes = act.shape[1]
-    tmp = act.shape[0] - 1  # the last row is scratch: a self-loop must read the old value
-    for m in range(lanes):
-        changed[m] = False
-    for c in range(n_compute[net]):
-        node = order[net, c]
+    order, n_compute, in_start, in_src, in_w, slope, p = (
+        nets.order, nets.n_compute, nets.in_start, nets.in_src, nets.in_w, nets.slope,
+        nets.n_pool)
+    lanes = work.shape[1]
+    tmp = work.shape[0] - 1  # scratch row: a self-loop must read the old value
+    count = 0
+    homogeneous = True
+    for m in range(n):
+        if due[m]:
+            count += 1
+        if rows[m] != rows[0]:
+            homogeneous = False
+    together = homogeneous and count >= LANES_FROM
+    if together:
+        net = rows[0]
+        for m in range(n):
+            if due[m]:
+                for k in range(p):
+                    work[k, m] = xt[k, m]
+                work[p, m] = 1.0
         for m in range(lanes):
-            act[tmp, m] = 0.0
-        for link in range(in_start[net, c], in_start[net, c + 1]):
-            w = in_w[net, link]
-            src = in_src[net, link]
+            stable[m] = True
+        for c in range(n_compute[net]):
+            node = order[net, c]
             for m in range(lanes):
-                act[tmp, m] += w * act[src, m]
-        for m in range(lanes):
-            value = sigmoid(act[tmp, m], slope)
-            changed[m] |= value != act[node, m]
-            act[node, m] = value
-
-
-@numba.njit(cache=True, error_model="numpy")
-def graph_forward_lane(order, n_compute, in_start, in_src, in_w, slope, net, act, m):
-    """One step of graph ``net`` for lane ``m`` of ``act [slots(+1), M]`` alone, in place.
-
-    The same sums in the same order as :func:`graph_forward_lanes`; returns whether any node
-    took a new value.
-    """
-    changed = False
-    for c in range(n_compute[net]):
-        s = 0.0
-        for link in range(in_start[net, c], in_start[net, c + 1]):
-            s += in_w[net, link] * act[in_src[net, link], m]
-        value = sigmoid(s, slope)
-        node = order[net, c]
-        changed |= value != act[node, m]
-        act[node, m] = value
-    return changed
+                work[tmp, m] = 0.0
+            for link in range(in_start[net, c], in_start[net, c + 1]):
+                w = in_w[net, link]
+                src = in_src[net, link]
+                for m in range(lanes):
+                    work[tmp, m] += w * work[src, m]
+            for m in range(lanes):
+                value = sigmoid(work[tmp, m], slope)
+                stable[m] &= value == work[node, m]
+                work[node, m] = value
+    if not together:  # not ``else``: LLVM can then prune the reference counts
+        for m in range(n):
+            if not due[m]:
+                continue
+            for k in range(p):
+                work[k, m] = xt[k, m]
+            work[p, m] = 1.0
+            net = rows[m]
+            settled = True
+            for c in range(n_compute[net]):
+                z = 0.0
+                for link in range(in_start[net, c], in_start[net, c + 1]):
+                    z += in_w[net, link] * work[in_src[net, link], m]
+                value = sigmoid(z, slope)
+                node = order[net, c]
+                settled &= value == work[node, m]
+                work[node, m] = value
+            stable[m] = settled
+    for m in range(n):
+        for k in range(3):
+            out[k, m] = work[p + 1 + k, m]

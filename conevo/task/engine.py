@@ -5,9 +5,11 @@ Evolution runs here. Trials run in parallel (``prange``), each a sequence of lif
 floating-point operations, so both engines agree bit for bit (tested)::
 
     sense    every robot's inputs from the state at t                 (World.observe)
-    think    the networks turn inputs into outputs                     (NetworkPolicy)
+    think    the networks turn inputs into outputs (needs_thought,     (NetworkPolicy)
+             then think for the robots whose inputs changed)
     act      each robot's highest output: a step of its own, or a grip (World.step, .grip)
     move     group steps, walls, collisions; carried blocks follow     (World.move)
+             (group_steps, clamp_to_walls, mark_collisions, move)
     connect  delivery credit, then at most one join                    (World.connect)
     record   holding times and co-held blocks                          (end of World.step)
 
@@ -26,10 +28,15 @@ The arrays of one lifetime, for ``R`` robot slots, ``NB`` blocks, ``n`` schema p
   joins), ``join_log [n, 4]`` (iteration, robots required, holders and block of each join),
   ``tally [3]`` (co-held block-steps, rewards of cooperative joins, network evaluations).
 
-Arrays travel as arguments, one per quantity, and the scalars in :data:`Task`. Measured on
-this code (docs/performance.md): a tuple that holds arrays, handed to the per-robot helpers,
-cost 40 % of the step time (reference counts on every call); the per-block scratch packed as
-columns of one array, 12 %; a robot's hidden units as a strided column, 15 %.
+Arrays travel as arguments, one per quantity, and the scalars in :data:`Task`; ``lifetime``
+unpacks the named groups once. Numba counts references to arrays with atomic instructions
+wherever LLVM cannot prove a pair of them redundant, and that cost about a fifth of the
+step (docs/performance.md, ``scripts/engine_refcounts.py``). So every function that runs
+each step is called from ``lifetime`` itself and calls no compiled function that is not
+inlined (only scalar helpers are), takes no view or slice of an array, and lets no array
+die right after a first loop when the others live on: under those rules the pruning
+removes every count (tested). Measured earlier on this code: the per-block scratch packed
+as columns of one array, 12 % slower; a robot's hidden units as a strided column, 15 %.
 
 Exact savings, both tested against the reference:
 
@@ -54,8 +61,8 @@ from numba import prange
 from numba.extending import overload
 
 from conevo.networks import DenseNets, GraphNets
-from conevo.networks.dense import dense_forward_member, lanes_for
-from conevo.networks.graph import graph_forward_lane, graph_forward_lanes
+from conevo.networks.dense import dense_forward_members, lanes_for
+from conevo.networks.graph import graph_forward_members
 from conevo.task.environments import Environment
 from conevo.task.inputs import DEMAND, EXTRA, GRIP, MOVE_Y, PREV_OUT, ROBOT, E, N, S, W, check_batch
 from conevo.task.noise import NOISE_ROBOT_STRIDE, gaussian
@@ -86,9 +93,6 @@ _ZONE_CODES = {"none": ZONE_NONE, "inverse_square": ZONE_INVERSE, "binary": ZONE
 FITNESS, REWARD, SHAPING, COOP_JOINS = 0, 1, 2, 3
 JOIN_TIME, JOIN_REQUIRED, JOIN_HOLDERS, JOIN_BLOCK = 0, 1, 2, 3
 CO_HOLD, COOP_REWARD, EVALUATIONS = 0, 1, 2
-#: A homogeneous team evaluates its graphs in one SIMD pass when at least this many robots
-#: need it, else robot by robot (both give the same bits; this only picks the faster).
-_LANES_FROM = 4
 
 
 def make_task(params: TaskParams, env: Environment) -> Task:
@@ -160,7 +164,7 @@ def _value(d2, d_min2):
 
 
 # ---------------------------------------------------------------------- (1) sense
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, buf, near):
     """Inputs of every robot from the state at t (decisions C1-C7), into ``xt [I, M]``.
 
@@ -170,40 +174,39 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
     range are then looked at one by one.
     """
     lanes = xt.shape[1]
-    px, py, d2 = buf[0], buf[1], buf[2]
     xt[:, :] = 0.0
     for m in range(n):
-        px[m] = rpos[m, 0]
-        py[m] = rpos[m, 1]
+        buf[0, m] = rpos[m, 0]
+        buf[1, m] = rpos[m, 1]
     for b in range(bpos.shape[0]):
         if connected[b] and not task.structure_visible:
             continue
         bx = bpos[b, 0]
         by = bpos[b, 1]
         for m in range(lanes):
-            d2[m] = _dist2(task.torus, px[m], py[m], bx, by)
+            buf[2, m] = _dist2(task.torus, buf[0, m], buf[1, m], bx, by)
         for m in range(n):
-            if d2[m] <= task.range2 and holding[m] != b:
-                dx, dy = _delta(task.torus, px[m], py[m], bx, by)
+            if buf[2, m] <= task.range2 and holding[m] != b:
+                dx, dy = _delta(task.torus, buf[0, m], buf[1, m], bx, by)
                 slot = 4 * btype[b] + _quadrant(dx, dy)
-                v = _value(d2[m], task.d_min2)
+                v = _value(buf[2, m], task.d_min2)
                 if v > xt[slot, m]:  # the value falls with distance: the nearest is largest
                     xt[slot, m] = v
     near[:, :] = np.inf
     for j in range(n):
-        ox = px[j]
-        oy = py[j]
+        ox = buf[0, j]
+        oy = buf[1, j]
         for m in range(lanes):
-            d2[m] = _dist2(task.torus, px[m], py[m], ox, oy)
+            buf[2, m] = _dist2(task.torus, buf[0, m], buf[1, m], ox, oy)
         for m in range(n):
-            if d2[m] <= task.range2 and m != j:
-                dx, dy = _delta(task.torus, px[m], py[m], ox, oy)
+            if buf[2, m] <= task.range2 and m != j:
+                dx, dy = _delta(task.torus, buf[0, m], buf[1, m], ox, oy)
                 q = _quadrant(dx, dy)
-                if d2[m] < near[m, q]:
-                    near[m, q] = d2[m]
+                if buf[2, m] < near[m, q]:
+                    near[m, q] = buf[2, m]
     for m in range(n):
         if task.wall_sensing:
-            walls = (1.0 - py[m], py[m], 1.0 - px[m], px[m])  # N, S, E, W
+            walls = (1.0 - buf[1, m], buf[1, m], 1.0 - buf[0, m], buf[0, m])  # N, S, E, W
             for q in range(4):
                 w2 = walls[q] * walls[q]
                 if w2 <= task.range2 and w2 < near[m, q]:
@@ -219,7 +222,7 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
             xt[col, m] = 1.0 if holding[m] >= 0 else 0.0
             col += 1
         if task.zone_sensor != ZONE_NONE:
-            dx, dy = _delta(task.torus, px[m], py[m], task.zone_x, task.zone_y)
+            dx, dy = _delta(task.torus, buf[0, m], buf[1, m], task.zone_x, task.zone_y)
             q = _quadrant(dx, dy)
             if task.zone_sensor == ZONE_BINARY:
                 xt[col + q, m] = 1.0
@@ -228,13 +231,12 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
 
 
 # ---------------------------------------------------------------------- (2) think
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _needs_thought(mind, n):
-    """Mark in ``mind.changed`` the robots whose inputs or state changed; return how many.
+@numba.njit(cache=True, error_model="numpy")
+def needs_thought(xt, x_prev, stable, changed, n):
+    """Mark in ``changed`` the robots whose inputs or state changed; return how many.
 
     The others would compute what they computed last step (see the module docstring).
     """
-    xt, x_prev, stable, changed = mind.xt, mind.x_prev, mind.stable, mind.changed
     count = 0
     for m in range(n):
         fresh = not stable[m]
@@ -251,73 +253,18 @@ def _needs_thought(mind, n):
     return count
 
 
-@numba.njit(cache=True, error_model="numpy")
-def think_dense(nets, rows, n, mind):
-    """Dense networks (CONE-2): ``mind.out[:, m]`` for every robot whose inputs changed,
-    one robot at a time (``mind.work [1, H]``: hidden units, contiguous so that a neuron
-    layer is one SIMD loop); returns how many there were."""
-    count = _needs_thought(mind, n)
-    if count == 0:
-        return 0
-    xt, out, changed, stable, hidden = (mind.xt, mind.out, mind.changed, mind.stable,
-                                        mind.work[0])
-    w_in, b_hid, w_out, b_out, slope = nets.w_in, nets.b_hid, nets.w_out, nets.b_out, nets.slope
-    for m in range(n):
-        if changed[m]:
-            dense_forward_member(w_in, b_hid, w_out, b_out, slope, rows[m], xt, m, hidden, out)
-            stable[m] = True  # no state: the same inputs always give the same outputs
-    return count
-
-
-@numba.njit(cache=True, error_model="numpy")
-def think_graph(nets, rows, n, mind):
-    """Graph networks (NEAT): ``mind.out[:, m]`` for every robot whose inputs or recurrent
-    state changed; ``mind.work [slots+1, M]`` holds each robot's activations. Returns how
-    many robots were evaluated."""
-    count = _needs_thought(mind, n)
-    if count == 0:
-        return 0
-    act, xt, out, changed, stable = mind.work, mind.xt, mind.out, mind.changed, mind.stable
-    order, n_compute, in_start, in_src, in_w = (nets.order, nets.n_compute, nets.in_start,
-                                                nets.in_src, nets.in_w)
-    p = nets.n_pool
-    homogeneous = True
-    for m in range(n):
-        if rows[m] != rows[0]:
-            homogeneous = False
-    together = homogeneous and count >= _LANES_FROM
-    # a robot whose inputs did not change still has them, and the bias, in its lane
-    for m in range(n):
-        if changed[m]:
-            for k in range(p):
-                act[k, m] = xt[k, m]
-            act[p, m] = 1.0
-    if together:
-        graph_forward_lanes(order, n_compute, in_start, in_src, in_w, nets.slope, rows[0], act,
-                            changed)
-        for m in range(n):
-            stable[m] = not changed[m]
-    else:
-        for m in range(n):
-            if changed[m]:
-                stable[m] = not graph_forward_lane(order, n_compute, in_start, in_src, in_w,
-                                                   nets.slope, rows[m], act, m)
-    for m in range(n):
-        for k in range(3):
-            out[k, m] = act[p + 1 + k, m]
-    return count
-
-
-def think(nets, rows, n, mind):
-    """The networks' step: :func:`think_dense` or :func:`think_graph`, by the batch's kind
-    (compiled code picks the function from the tuple type, once, when it compiles)."""
-    return (think_dense if isinstance(nets, DenseBatch) else think_graph)(nets, rows, n, mind)
+def think(nets, rows, n, due, xt, stable, out, work):
+    """The networks' step for the robots marked in ``due``: :func:`dense_forward_members`
+    or :func:`graph_forward_members`, by the batch's kind (compiled code picks the function
+    from the tuple type, once, when it compiles, and calls it directly)."""
+    (dense_forward_members if isinstance(nets, DenseBatch) else graph_forward_members)(
+        nets, rows, n, due, xt, stable, out, work)
 
 
 @overload(think, jit_options={"cache": True, "error_model": "numpy"})
-def _think_of_kind(nets, rows, n, mind):
-    fn = think_dense if nets.instance_class is DenseBatch else think_graph
-    return lambda nets, rows, n, mind: fn(nets, rows, n, mind)
+def _think_of_kind(nets, rows, n, due, xt, stable, out, work):
+    return (dense_forward_members if nets.instance_class is DenseBatch
+            else graph_forward_members).py_func
 
 
 # ---------------------------------------------------------------------- (3) act
@@ -344,7 +291,7 @@ def own_step(task, out_x, out_y, key, t, i):
     return dx, dy
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def decide(task, n, out, t, key, prev_out, moved, own, gripping):
     """Each robot's highest output wins (decisions D2): ``gripping[i]``, or its own step."""
     for i in range(n):
@@ -364,7 +311,7 @@ def decide(task, n, out, t, key, prev_out, moved, own, gripping):
             own[i, 0], own[i, 1] = own_step(task, out[0, i], out[1, i], key, t, i)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def grip(task, n, gripping, rpos, bpos, btype, holding, connected, last_grip, grips,
          switches):
     """Robots that grip release their block, or take the nearest one in reach (D4, J1).
@@ -402,8 +349,8 @@ def grip(task, n, gripping, rpos, bpos, btype, holding, connected, last_grip, gr
 
 
 # ---------------------------------------------------------------------- (4) move
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _group_steps(task, n, holding, own, step, total, count):
+@numba.njit(cache=True, error_model="numpy")
+def group_steps(task, n, holding, own, step, total, count):
     """The step of every robot: its own, or its block's holders' mean step (decisions D5) or,
     with ``group_motion = "sum"``, their summed step up to d_max per axis (P3).
 
@@ -435,8 +382,8 @@ def _group_steps(task, n, holding, own, step, total, count):
             step[i, 1] = own[i, 1]
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _clamp_to_walls(task, n, rpos, bpos, holding, step, bounds):
+@numba.njit(cache=True, error_model="numpy")
+def clamp_to_walls(task, n, rpos, bpos, holding, step, bounds):
     """Cut each group's step so that its robots and block stay inside (decisions B1).
 
     ``bounds [NB, 4]`` holds the lowest and highest step of each held block's group per axis.
@@ -467,10 +414,11 @@ def _clamp_to_walls(task, n, rpos, bpos, holding, step, bounds):
             step[i, a] = min(max(step[i, a], lo), hi)
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def _stop_collisions(task, n, rpos, holding, step, blocked_b, blocked_r):
-    """A robot whose new disc would overlap another's old or new one stays, with its group
-    (decisions B6); robots that already overlap may move apart."""
+@numba.njit(cache=True, error_model="numpy")
+def mark_collisions(task, n, rpos, holding, step, blocked_b, blocked_r):
+    """Mark in ``blocked_r`` each robot whose new disc would overlap another's old or new
+    one, and in ``blocked_b`` the blocks they hold: they stay, with their groups (decisions
+    B6; :func:`move`); robots that already overlap may move apart."""
     r = task.robot_r
     limit = 4 * r * r
     # robots further apart than ``reach`` on either axis cannot touch after this step:
@@ -502,25 +450,20 @@ def _stop_collisions(task, n, rpos, holding, step, blocked_b, blocked_r):
         blocked_r[i] = clash
         if clash and holding[i] >= 0:
             blocked_b[holding[i]] = True
+
+
+@numba.njit(cache=True, error_model="numpy")
+def move(task, n, rpos, bpos, holding, step, count, blocked_b, blocked_r):
+    """Move robots and carried blocks by ``step`` (decisions D5, N4), once the group steps
+    and walls have set it (:func:`group_steps`, :func:`clamp_to_walls`); a robot that
+    :func:`mark_collisions` marked, or whose group it marked, stays. Only held blocks move.
+    Returns whether any robot (and so any block) moved.
+    """
     for i in range(n):
         b = holding[i]
         if (b >= 0 and blocked_b[b]) or (b < 0 and blocked_r[i]):
             step[i, 0] = 0.0
             step[i, 1] = 0.0
-
-
-@numba.njit(cache=True, error_model="numpy", inline="always")
-def move(task, n, rpos, bpos, holding, own, step, total, count, bounds, blocked_b, blocked_r):
-    """Move robots and carried blocks: group mean, walls, collisions (decisions B6, D5, N4).
-
-    Only held blocks move, so only their rows of the per-block scratch are computed. Returns
-    whether any robot (and so any block) moved.
-    """
-    _group_steps(task, n, holding, own, step, total, count)
-    if not task.torus:
-        _clamp_to_walls(task, n, rpos, bpos, holding, step, bounds)
-    if task.collisions:
-        _stop_collisions(task, n, rpos, holding, step, blocked_b, blocked_r)
     moving = False
     for i in range(n):
         if step[i, 0] != 0.0 or step[i, 1] != 0.0:
@@ -544,7 +487,7 @@ def move(task, n, rpos, bpos, holding, own, step, total, count, bounds, blocked_
 
 
 # ---------------------------------------------------------------------- (5) connect
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def joining_block(task, t, n, bpos, btype, join, holding, moved, connected, credited,
                   structure, robot_log):
     """Pay delivery credit to held blocks arriving in the zone (decisions N8); return the
@@ -589,7 +532,7 @@ def joining_block(task, t, n, bpos, btype, join, holding, moved, connected, cred
     return best, paid
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def connect(task, t, n, b, btype, join, holding, connected, structure, robot_log, join_log,
             tally):
     """Join block ``b`` (decisions E2-E5, F1-F3): it leaves the arena and frees its holders,
@@ -624,7 +567,7 @@ def connect(task, t, n, b, btype, join, holding, connected, structure, robot_log
     return structure[1] - structure[0] == task.length
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def _pushers(n, step, moved):
     """Only a robot that chose to move and did move pushes (``require_push``, decisions
     E4): a zero step, whether chosen, cut by a wall or blocked, pushes nothing."""
@@ -633,7 +576,7 @@ def _pushers(n, step, moved):
             moved[i] = False
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def _any_held(holding, n):
     """Whether any robot holds a block (else nothing can be delivered or joined)."""
     for i in range(n):
@@ -643,7 +586,7 @@ def _any_held(holding, n):
 
 
 # ---------------------------------------------------------------------- (6) record
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def record(n, btype, holding, hold_steps, count, tally):
     """Holding time per robot and block type; block-steps with two or more holders
     (``count [NB]`` is the per-block scratch of :func:`move`, zero between steps)."""
@@ -660,7 +603,7 @@ def record(n, btype, holding, hold_steps, count, tally):
             count[b] = 0.0
 
 
-@numba.njit(cache=True, error_model="numpy", inline="always")
+@numba.njit(cache=True, error_model="numpy")
 def record_idle(n, btype, holding, hold_steps, count, tally, steps):
     """What :func:`record` would log over ``steps`` more steps of a world that stands still."""
     for i in range(n):
@@ -678,6 +621,14 @@ def record_idle(n, btype, holding, hold_steps, count, tally, steps):
 
 # ---------------------------------------------------------------------- lifetimes
 @numba.njit(cache=True, error_model="numpy")
+def _demand_row(demand, structure, wanted):
+    """Copy the demand table's row for the structure ``(lo, hi)`` into ``wanted [3]``
+    (a copy, not a view: a view taken every step would cost a reference count each)."""
+    for k in range(3):
+        wanted[k] = demand[structure[0], structure[1], k]
+
+
+@numba.njit(cache=True, error_model="numpy")
 def lifetime(task, env, nets, rows, n, start, mind, logs):
     """One lifetime of one trial, phase by phase; returns the iterations it ran.
 
@@ -692,7 +643,7 @@ def lifetime(task, env, nets, rows, n, start, mind, logs):
     btype, demand, join = env
     robots, blocks, key = start
     grips, switches, hold_steps, robot_log, join_log, tally = logs
-    xt, out = mind.xt, mind.out
+    xt, x_prev, stable, changed, out, work = mind
     r_slots, nb, lanes = robots.shape[0], blocks.shape[0], xt.shape[1]
     # the world
     rpos = robots.copy()
@@ -715,16 +666,24 @@ def lifetime(task, env, nets, rows, n, start, mind, logs):
     bounds = np.zeros((nb, 4))
     blocked_b = np.zeros(nb, np.bool_)
     blocked_r = np.zeros(r_slots, np.bool_)
+    wanted = np.zeros(3)  # the demand row of the structure, renewed at each join
+    _demand_row(demand, structure, wanted)
     for t in range(1, task.iterations + 1):
-        sense(task, n, rpos, bpos, btype, holding, connected,
-              demand[structure[0], structure[1]], prev_out, xt, buf, near)
-        thought = think(nets, rows, n, mind)
+        sense(task, n, rpos, bpos, btype, holding, connected, wanted, prev_out, xt, buf,
+              near)
+        thought = needs_thought(xt, x_prev, stable, changed, n)
+        if thought > 0:
+            think(nets, rows, n, changed, xt, stable, out, work)
         tally[EVALUATIONS] += thought
         decide(task, n, out, t, key, prev_out, moved, own, gripping)
         gripped = grip(task, n, gripping, rpos, bpos, btype, holding, connected, last_grip,
                        grips, switches)
-        moving = move(task, n, rpos, bpos, holding, own, step, total, count, bounds,
-                      blocked_b, blocked_r)
+        group_steps(task, n, holding, own, step, total, count)
+        if not task.torus:
+            clamp_to_walls(task, n, rpos, bpos, holding, step, bounds)
+        if task.collisions:
+            mark_collisions(task, n, rpos, holding, step, blocked_b, blocked_r)
+        moving = move(task, n, rpos, bpos, holding, step, count, blocked_b, blocked_r)
         _pushers(n, step, moved)
         done = False
         event = False
@@ -735,6 +694,7 @@ def lifetime(task, env, nets, rows, n, start, mind, logs):
                 event = True
                 done = connect(task, t, n, b, btype, join, holding, connected, structure,
                                robot_log, join_log, tally)
+                _demand_row(demand, structure, wanted)
         record(n, btype, holding, hold_steps, count, tally)
         if done:
             return t
