@@ -412,8 +412,7 @@ class DoublePoleNoVelocities(_DoublePole):
         hidden units with an Elman context, 100 neurons each (a population of 1,000, 1,000
         networks per generation), bursts after :data:`ESP_BURST_AFTER` stagnant generations."""
         return esp_preset(DenseLayout(4, self.esp_hidden, 1, context=True), overrides,
-                          subpop_size=100,
-                          burst_after=ESP_BURST_AFTER)
+                          subpop_size=100, burst_after=ESP_BURST_AFTER)
 
     def neat_config(self, **overrides: Any) -> NEATConfig:
         """:meth:`NEATConfig.stanley2002_dpnv` (NEAT C++'s ``p2nv.ne``) for 3 sensors and

@@ -298,6 +298,8 @@ def graph_forward_members(nets, rows, n, due, xt, stable, out, work):
         if rows[m] != rows[0]:
             homogeneous = False
     together = homogeneous and count >= LANES_FROM
+    # each branch copies its due members' inputs itself: copied in the loop above, ``xt``
+    # would die after a first loop, which defeats LLVM's reference-count pruning
     if together:
         net = rows[0]
         for m in range(n):
