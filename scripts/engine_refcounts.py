@@ -7,7 +7,7 @@ call; before issue 14's last change they were about a fifth of the engine's CPU 
 (docs/performance.md). This script compiles the engine afresh (a private cache folder, so
 that Numba keeps the LLVM IR) for a dense and a graph team, and prints how many
 ``NRT_incref`` calls remain in the optimised IR of each compiled function; ``--check``
-exits with status 1 when a function that runs every step keeps more than :data:`ALLOWED`::
+exits with status 1 when a function that runs every step keeps any::
 
     python scripts/engine_refcounts.py            # a table
     python scripts/engine_refcounts.py --check    # the test suite's guard
@@ -28,13 +28,6 @@ import tempfile
 
 #: Functions that run once per lifetime, per batch or per join, not every step.
 NOT_PER_STEP = ("engine.lifetime", "engine._simulate", "numba_parfor_gufunc", "engine.connect")
-#: Per-step functions allowed to keep some, with the count and why.
-ALLOWED = {
-    # the walls' scratch of held blocks is computed before the robots' bounds, so ``bpos``
-    # dies first and its decrement is duplicated on the loop's guard, which defeats the
-    # pruning of all five arrays; only readings with walls (not a torus) run it
-    "conevo.task.engine.clamp_to_walls": 5,
-}
 
 COUNT = r"""
 import json, re
@@ -98,7 +91,7 @@ def main() -> None:
     for name, n in sorted(counts.items(), key=lambda kv: -kv[1]):
         where = "per step" if name in per_step else "not per step"
         print(f"{n:4d}  {name}  ({where})")
-    over = sorted(k for k, v in per_step.items() if v > ALLOWED.get(k, 0))
+    over = sorted(k for k, v in per_step.items() if v > 0)
     if args.check and over:
         print(f"per-step functions keep reference counts: {', '.join(over)}")
         raise SystemExit(1)

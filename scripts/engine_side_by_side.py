@@ -10,6 +10,10 @@ team file given, each under the literal and the plausible reading::
     python scripts/engine_side_by_side.py --tree before=/tmp/before --tree after=. \\
         --team docs/results/engine-teams/env06-neat-run00.npz:6 --json
 
+With ``--paired N`` the trees instead take turns batch by batch, N times, in long-lived
+processes, and the median of the N paired ratios is reported with its quartiles: on a busy
+machine whole rounds drift apart, a pair of batches run back to back hardly does.
+
 Only public functions that both trees have are used, so an older tree can be measured too.
 """
 
@@ -18,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 
@@ -54,24 +59,55 @@ first = trials.rows if hasattr(trials, "rows") else trials.team
 engine.simulate(params, env, nets, Trials(first[:2], trials.robots[:2], trials.blocks[:2],
                                          trials.keys[:2]))
 clock = time.process_time if case["cpu"] else time.perf_counter
-start = clock()
-out = engine.simulate(params, env, nets, trials)
-wall = clock() - start
-skipped = out.skipped_share() if hasattr(out, "skipped_share") else None
-print(json.dumps({"robot_steps": int(out.robot_steps()), "wall_s": wall,
-                  "team_fitness": float(out.team_fitness.mean()), "skipped_share": skipped,
-                  "threads": engine.threads()}))
+for _ in sys.stdin if case["paired"] else [None]:  # paired: one batch per line read
+    start = clock()
+    out = engine.simulate(params, env, nets, trials)
+    wall = clock() - start
+    skipped = out.skipped_share() if hasattr(out, "skipped_share") else None
+    print(json.dumps({"robot_steps": int(out.robot_steps()), "wall_s": wall,
+                      "team_fitness": float(out.team_fitness.mean()),
+                      "skipped_share": skipped, "threads": engine.threads()}), flush=True)
 """
 
 
+def _environment(tree: str, threads: int) -> dict:
+    return {**os.environ, "PYTHONPATH": os.path.abspath(tree),
+            "NUMBA_NUM_THREADS": str(threads)}
+
+
 def measure(tree: str, case: dict, threads: int) -> dict:
-    env = {**os.environ, "PYTHONPATH": os.path.abspath(tree),
-           "NUMBA_NUM_THREADS": str(threads)}
-    done = subprocess.run([sys.executable, "-c", MEASURE, json.dumps(case)], env=env,
-                          capture_output=True, text=True, check=False)
+    done = subprocess.run([sys.executable, "-c", MEASURE, json.dumps(case)],
+                          env=_environment(tree, threads), capture_output=True, text=True,
+                          check=False)
     if done.returncode != 0:
         raise SystemExit(f"{tree}: {done.stderr.strip().splitlines()[-1]}")
     return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def measure_paired(trees: dict[str, str], case: dict, threads: int, batches: int
+                   ) -> dict[str, list[dict]]:
+    """Each tree's batch ``batches`` times in one long-lived process per tree, the trees
+    taking turns batch by batch (the order reversed every other turn), so that a change of
+    load hits both members of each pair alike."""
+    procs = {name: subprocess.Popen([sys.executable, "-c", MEASURE, json.dumps(case)],
+                                    env=_environment(tree, threads), stdin=subprocess.PIPE,
+                                    stdout=subprocess.PIPE, text=True)
+             for name, tree in trees.items()}
+    results: dict[str, list[dict]] = {name: [] for name in trees}
+    try:
+        for k in range(batches):
+            for name in (list(trees) if k % 2 == 0 else list(trees)[::-1]):
+                procs[name].stdin.write("\n")
+                procs[name].stdin.flush()
+                line = procs[name].stdout.readline()
+                if not line:
+                    raise SystemExit(f"{trees[name]}: the batch process stopped")
+                results[name].append(json.loads(line))
+    finally:
+        for proc in procs.values():
+            proc.stdin.close()
+            proc.wait()
+    return results
 
 
 def main() -> None:
@@ -87,6 +123,9 @@ def main() -> None:
     parser.add_argument("--no-random", action="store_true", help="evolved teams only")
     parser.add_argument("--cpu", action="store_true",
                         help="time by CPU seconds (process_time), for a machine that is busy")
+    parser.add_argument("--paired", type=int, default=0, metavar="N",
+                        help="N batches per tree, taking turns in long-lived processes; "
+                             "reports medians and the median of the pairs' ratios")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     trees = dict(t.split("=", 1) for t in args.tree)
@@ -100,24 +139,39 @@ def main() -> None:
                           "env": int(env), "team": os.path.abspath(path)})
     rows = []
     for case in cases:
-        case.update(trials=args.trials, iterations=args.iterations, seed=0, cpu=args.cpu)
-        best: dict[str, dict] = {}
-        for _ in range(args.rounds):
-            for name, tree in trees.items():
-                result = measure(tree, case, args.threads)
-                if name not in best or result["wall_s"] < best[name]["wall_s"]:
-                    best[name] = result
+        case.update(trials=args.trials, iterations=args.iterations, seed=0, cpu=args.cpu,
+                    paired=args.paired > 0)
+        names = list(trees)
+        if args.paired:
+            runs = measure_paired(trees, case, args.threads, args.paired)
+            chosen = {name: sorted(r, key=lambda x: x["wall_s"])[len(r) // 2]
+                      for name, r in runs.items()}
+            ratios = [a["wall_s"] / b["wall_s"] for a, b in zip(runs[names[0]],
+                                                                 runs[names[-1]])]
+            quartiles = statistics.quantiles(ratios, n=4)
+        else:
+            chosen = {}
+            for _ in range(args.rounds):
+                for name, tree in trees.items():
+                    result = measure(tree, case, args.threads)
+                    if name not in chosen or result["wall_s"] < chosen[name]["wall_s"]:
+                        chosen[name] = result
         row = {"case": case["name"]}
-        for name, result in best.items():
+        for name, result in chosen.items():
             row[name] = result["robot_steps"] / result["wall_s"]
             row[f"{name}_skipped_share"] = result["skipped_share"]
             row[f"{name}_team_fitness"] = result["team_fitness"]
-        names = list(trees)
-        row["ratio"] = row[names[-1]] / row[names[0]]
+        if args.paired:
+            row["ratio"] = statistics.median(ratios)
+            row["ratio_quartiles"] = [quartiles[0], quartiles[2]]
+        else:
+            row["ratio"] = row[names[-1]] / row[names[0]]
         rows.append(row)
         if not args.json:
             cells = "  ".join(f"{n} {row[n] / 1e6:6.2f} M/s" for n in names)
-            print(f"{case['name']:40s} {cells}  ratio {row['ratio']:.2f}", flush=True)
+            spread = ("  quartiles {:.3f}-{:.3f}".format(*row["ratio_quartiles"])
+                      if args.paired else "")
+            print(f"{case['name']:40s} {cells}  ratio {row['ratio']:.3f}{spread}", flush=True)
     if args.json:
         print(json.dumps(rows, indent=2))
 

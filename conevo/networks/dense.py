@@ -295,14 +295,11 @@ def dense_forward_members(nets, rows, n, due, xt, stable, out, work):
                     work[0, j] += xi * w_in[net, i, j]
         for j in range(n_hid):
             work[0, j] = sigmoid(work[0, j], slope)
-        for k in range(n_out):
-            out[k, m] = b_out[net, k]
-        for j in range(n_hid):
-            hj = work[0, j]
-            for k in range(n_out):
-                out[k, m] += hj * w_out[net, j, k]
-        for k in range(n_out):
-            out[k, m] = sigmoid(out[k, m], slope)
+        for k in range(n_out):  # the sum in a register: ``out`` may alias for all LLVM knows
+            z = b_out[net, k]
+            for j in range(n_hid):
+                z += work[0, j] * w_out[net, j, k]
+            out[k, m] = sigmoid(z, slope)
         stable[m] = True
 
 

@@ -173,7 +173,6 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
     every robot are computed in one SIMD-friendly pass; only the few objects within sensor
     range are then looked at one by one.
     """
-    lanes = xt.shape[1]
     xt[:, :] = 0.0
     for m in range(n):
         buf[0, m] = rpos[m, 0]
@@ -183,7 +182,7 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
             continue
         bx = bpos[b, 0]
         by = bpos[b, 1]
-        for m in range(lanes):
+        for m in range(xt.shape[1]):
             buf[2, m] = _dist2(task.torus, buf[0, m], buf[1, m], bx, by)
         for m in range(n):
             if buf[2, m] <= task.range2 and holding[m] != b:
@@ -196,7 +195,7 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
     for j in range(n):
         ox = buf[0, j]
         oy = buf[1, j]
-        for m in range(lanes):
+        for m in range(xt.shape[1]):
             buf[2, m] = _dist2(task.torus, buf[0, m], buf[1, m], ox, oy)
         for m in range(n):
             if buf[2, m] <= task.range2 and m != j:
@@ -235,21 +234,20 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
 def needs_thought(xt, x_prev, stable, changed, n):
     """Mark in ``changed`` the robots whose inputs or state changed; return how many.
 
-    The others would compute what they computed last step (see the module docstring).
+    The others would compute what they computed last step (see the module docstring). The
+    inputs are compared and copied an input row at a time, across every lane, so that each
+    row is one SIMD loop: copying an input equal to the stored one changes nothing the test
+    can see (equal values compare equal whatever their bits).
     """
+    for m in range(n):
+        changed[m] = not stable[m]
+    for i in range(xt.shape[0]):
+        for m in range(n):
+            changed[m] |= xt[i, m] != x_prev[i, m]
+            x_prev[i, m] = xt[i, m]
     count = 0
     for m in range(n):
-        fresh = not stable[m]
-        if not fresh:
-            for i in range(xt.shape[0]):
-                if xt[i, m] != x_prev[i, m]:
-                    fresh = True
-                    break
-        changed[m] = fresh
-        if fresh:
-            count += 1
-            for i in range(xt.shape[0]):
-                x_prev[i, m] = xt[i, m]
+        count += changed[m]
     return count
 
 
@@ -383,31 +381,25 @@ def group_steps(task, n, holding, own, step, total, count):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def clamp_to_walls(task, n, rpos, bpos, holding, step, bounds):
+def clamp_to_walls(task, n, rpos, bpos, holding, step):
     """Cut each group's step so that its robots and block stay inside (decisions B1).
 
-    ``bounds [NB, 4]`` holds the lowest and highest step of each held block's group per axis.
-    """
+    A holder's limits per axis are those of its block and of every robot holding it, in
+    robot order, found afresh for each holder (a group has at most three). One loop nest
+    with no scratch array lets LLVM prune every reference count of the function
+    (docs/performance.md)."""
     r = task.robot_r
     h = task.block_r
     for i in range(n):
         b = holding[i]
-        if b >= 0:
-            for a in range(2):
-                bounds[b, a] = h - bpos[b, a]
-                bounds[b, 2 + a] = (1.0 - h) - bpos[b, a]
-    for i in range(n):
-        b = holding[i]
-        if b >= 0:
-            for a in range(2):
-                bounds[b, a] = max(bounds[b, a], r - rpos[i, a])
-                bounds[b, 2 + a] = min(bounds[b, 2 + a], (1.0 - r) - rpos[i, a])
-    for i in range(n):
-        b = holding[i]
         for a in range(2):
             if b >= 0:
-                lo = bounds[b, a]
-                hi = bounds[b, 2 + a]
+                lo = h - bpos[b, a]
+                hi = (1.0 - h) - bpos[b, a]
+                for j in range(n):
+                    if holding[j] == b:
+                        lo = max(lo, r - rpos[j, a])
+                        hi = min(hi, (1.0 - r) - rpos[j, a])
             else:
                 lo = r - rpos[i, a]
                 hi = (1.0 - r) - rpos[i, a]
@@ -663,7 +655,6 @@ def lifetime(task, env, nets, rows, n, start, mind, logs):
     step = np.zeros((r_slots, 2))
     total = np.zeros((nb, 2))
     count = np.zeros(nb)
-    bounds = np.zeros((nb, 4))
     blocked_b = np.zeros(nb, np.bool_)
     blocked_r = np.zeros(r_slots, np.bool_)
     wanted = np.zeros(3)  # the demand row of the structure, renewed at each join
@@ -680,7 +671,7 @@ def lifetime(task, env, nets, rows, n, start, mind, logs):
                        grips, switches)
         group_steps(task, n, holding, own, step, total, count)
         if not task.torus:
-            clamp_to_walls(task, n, rpos, bpos, holding, step, bounds)
+            clamp_to_walls(task, n, rpos, bpos, holding, step)
         if task.collisions:
             mark_collisions(task, n, rpos, holding, step, blocked_b, blocked_r)
         moving = move(task, n, rpos, bpos, holding, step, count, blocked_b, blocked_r)

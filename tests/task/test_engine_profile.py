@@ -1,0 +1,30 @@
+"""``scripts/engine_profile.py`` gives each perf sample to the right compiled function."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
+
+
+def _script():
+    sys.path.insert(0, str(SCRIPTS))
+    try:
+        spec = importlib.util.spec_from_file_location("engine_profile",
+                                                      SCRIPTS / "engine_profile.py")
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    finally:
+        sys.path.remove(str(SCRIPTS))
+    return module
+
+
+def test_samples_go_to_the_nearest_entry_below():
+    attribute = _script().attribute
+    addresses = {"_ZN6conevo4task6engine5senseB3v12": 0x1000,
+                 "_ZN6conevo4task6engine4gripB3v13": 0x2000}
+    samples = [(0x1000, "[unknown]"), (0x1fff, "[unknown]"), (0x2004, ""),
+               (0x0fff, "[unknown]"), (0x5000, "__memset_avx2")]
+    counts = attribute(samples, addresses)
+    assert counts == {"conevo.task.engine.sense": 2, "conevo.task.engine.grip": 1,
+                      "(unknown)": 1, "(native) __memset_avx2": 1}
