@@ -27,8 +27,9 @@ import subprocess
 import sys
 
 MEASURE = r"""
-import json, sys, time
+import json, os, sys, time
 import numpy as np
+import conevo
 from conevo.task import engine
 try:
     from conevo.task.random_team import random_team_batch
@@ -66,7 +67,8 @@ for _ in sys.stdin if case["paired"] else [None]:  # paired: one batch per line 
     skipped = out.skipped_share() if hasattr(out, "skipped_share") else None
     print(json.dumps({"robot_steps": int(out.robot_steps()), "wall_s": wall,
                       "team_fitness": float(out.team_fitness.mean()),
-                      "skipped_share": skipped, "threads": engine.threads()}), flush=True)
+                      "skipped_share": skipped, "threads": engine.threads(),
+                      "package": os.path.abspath(conevo.__file__)}), flush=True)
 """
 
 
@@ -75,13 +77,28 @@ def _environment(tree: str, threads: int) -> dict:
             "NUMBA_NUM_THREADS": str(threads)}
 
 
+def _command(tree: str, case: dict) -> dict:
+    """The child's command and folder: it starts in the tree, because ``python -c`` puts its
+    working folder ahead of ``PYTHONPATH`` (started in another checkout, every tree would
+    import that checkout's package)."""
+    return {"args": [sys.executable, "-c", MEASURE, json.dumps(case)],
+            "cwd": os.path.abspath(tree)}
+
+
+def _checked(tree: str, line: str) -> dict:
+    """The child's result, once it is sure the child ran the tree's package."""
+    result = json.loads(line)
+    if not result["package"].startswith(os.path.join(os.path.abspath(tree), "")):
+        raise SystemExit(f"{tree}: the child imported {result['package']} instead")
+    return result
+
+
 def measure(tree: str, case: dict, threads: int) -> dict:
-    done = subprocess.run([sys.executable, "-c", MEASURE, json.dumps(case)],
-                          env=_environment(tree, threads), capture_output=True, text=True,
-                          check=False)
+    done = subprocess.run(**_command(tree, case), env=_environment(tree, threads),
+                          capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise SystemExit(f"{tree}: {done.stderr.strip().splitlines()[-1]}")
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    return _checked(tree, done.stdout.strip().splitlines()[-1])
 
 
 def measure_paired(trees: dict[str, str], case: dict, threads: int, batches: int
@@ -89,9 +106,8 @@ def measure_paired(trees: dict[str, str], case: dict, threads: int, batches: int
     """Each tree's batch ``batches`` times in one long-lived process per tree, the trees
     taking turns batch by batch (the order reversed every other turn), so that a change of
     load hits both members of each pair alike."""
-    procs = {name: subprocess.Popen([sys.executable, "-c", MEASURE, json.dumps(case)],
-                                    env=_environment(tree, threads), stdin=subprocess.PIPE,
-                                    stdout=subprocess.PIPE, text=True)
+    procs = {name: subprocess.Popen(**_command(tree, case), env=_environment(tree, threads),
+                                    stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
              for name, tree in trees.items()}
     results: dict[str, list[dict]] = {name: [] for name in trees}
     try:
@@ -102,7 +118,7 @@ def measure_paired(trees: dict[str, str], case: dict, threads: int, batches: int
                 line = procs[name].stdout.readline()
                 if not line:
                     raise SystemExit(f"{trees[name]}: the batch process stopped")
-                results[name].append(json.loads(line))
+                results[name].append(_checked(trees[name], line))
     finally:
         for proc in procs.values():
             proc.stdin.close()

@@ -1,17 +1,19 @@
-"""``scripts/engine_profile.py`` gives each perf sample to the right compiled function."""
+"""The engine's measuring scripts: ``engine_profile.py`` gives each perf sample to the right
+compiled function; ``engine_side_by_side.py`` refuses a result from another tree's package."""
 
 import importlib.util
 import sys
 from pathlib import Path
 
+import pytest
+
 SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
 
 
-def _script():
+def _script(name="engine_profile"):
     sys.path.insert(0, str(SCRIPTS))
     try:
-        spec = importlib.util.spec_from_file_location("engine_profile",
-                                                      SCRIPTS / "engine_profile.py")
+        spec = importlib.util.spec_from_file_location(name, SCRIPTS / f"{name}.py")
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
     finally:
@@ -28,3 +30,13 @@ def test_samples_go_to_the_nearest_entry_below():
     counts = attribute(samples, addresses)
     assert counts == {"conevo.task.engine.sense": 2, "conevo.task.engine.grip": 1,
                       "(unknown)": 1, "(native) __memset_avx2": 1}
+
+
+def test_side_by_side_refuses_a_child_that_imported_another_tree(tmp_path):
+    checked = _script("engine_side_by_side")._checked
+    tree = tmp_path / "before"
+    mine = '{"wall_s": 1.0, "package": "%s"}' % (tree / "conevo" / "__init__.py")
+    assert checked(str(tree), mine)["wall_s"] == 1.0
+    other = '{"wall_s": 1.0, "package": "%s"}' % (tmp_path / "after" / "conevo" / "__init__.py")
+    with pytest.raises(SystemExit, match="imported"):
+        checked(str(tree), other)
