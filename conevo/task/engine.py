@@ -170,8 +170,9 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
 
     ``demand [3]`` is this step's row of the demand table; ``buf [3, M]`` (x, y, squared
     distance per lane) and ``near [R, 4]`` are scratch. The distances from one object to
-    every robot are computed in one SIMD-friendly pass; only the few objects within sensor
-    range are then looked at one by one.
+    every robot are computed in one pass over the lanes (scalar at 12 lanes: LLVM's overlap
+    check wants ``buf``'s rows further apart, docs/performance.md); only the few objects
+    within sensor range are then looked at one by one.
     """
     xt[:, :] = 0.0
     for m in range(n):
@@ -235,9 +236,9 @@ def needs_thought(xt, x_prev, stable, changed, n):
     """Mark in ``changed`` the robots whose inputs or state changed; return how many.
 
     The others would compute what they computed last step (see the module docstring). The
-    inputs are compared and copied an input row at a time, across every lane, so that each
-    row is one SIMD loop: copying an input equal to the stored one changes nothing the test
-    can see (equal values compare equal whatever their bits).
+    inputs are compared and copied an input row at a time, across the team's ``n`` robots,
+    so that each row is one loop LLVM can vectorise: copying an input equal to the stored
+    one changes nothing the test can see (equal values compare equal whatever their bits).
     """
     for m in range(n):
         changed[m] = not stable[m]
