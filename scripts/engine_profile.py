@@ -34,7 +34,8 @@ CHILD = r"""
 import json, os, sys, time
 import numpy as np
 from numba.core.registry import CPUDispatcher
-from conevo.networks import dense, graph, load_nets
+from conevo.experiments.teamfile import load_team
+from conevo.networks import dense, graph
 from conevo.task import engine
 from conevo.task.environments import get_environment
 from conevo.task.options import task_params
@@ -48,10 +49,8 @@ env, nets, batch = random_team_batch(params, 3, int(trials), 10, 1, np.random.de
 if team != "random":
     path, env_id = team.rsplit(":", 1)
     env = get_environment(int(env_id))
-    with np.load(path, allow_pickle=False) as arrays:
-        nets = load_nets({k[4:]: arrays[k] for k in arrays.files if k.startswith("net_")})
-        rows = np.asarray(arrays["team"], np.int64)
-    rows = np.repeat(rows, 10) if rows.size == 1 else rows
+    loaded = load_team(path)
+    nets, rows = loaded.nets, loaded.rows_for(max(loaded.rows.size, 10))
     scen = draw_scenarios(params, env, rows.size, int(trials), np.random.default_rng(0))
     batch = Trials(np.tile(rows[None], (int(trials), 1)), scen.robots[:, None],
                    scen.blocks[:, None], scen.keys[:, None])

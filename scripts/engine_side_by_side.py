@@ -72,17 +72,14 @@ for _ in sys.stdin if case["paired"] else [None]:  # paired: one batch per line 
 """
 
 
-def _environment(tree: str, threads: int) -> dict:
-    return {**os.environ, "PYTHONPATH": os.path.abspath(tree),
-            "NUMBA_NUM_THREADS": str(threads)}
-
-
-def _command(tree: str, case: dict) -> dict:
-    """The child's command and folder: it starts in the tree, because ``python -c`` puts its
-    working folder ahead of ``PYTHONPATH`` (started in another checkout, every tree would
-    import that checkout's package)."""
+def _child(tree: str, case: dict, threads: int) -> dict:
+    """How a tree's child is started: in the tree, because ``python -c`` puts its working
+    folder ahead of ``PYTHONPATH`` (started in another checkout, every tree would import
+    that checkout's package)."""
     return {"args": [sys.executable, "-c", MEASURE, json.dumps(case)],
-            "cwd": os.path.abspath(tree)}
+            "cwd": os.path.abspath(tree),
+            "env": {**os.environ, "PYTHONPATH": os.path.abspath(tree),
+                    "NUMBA_NUM_THREADS": str(threads)}}
 
 
 def _checked(tree: str, line: str) -> dict:
@@ -94,8 +91,8 @@ def _checked(tree: str, line: str) -> dict:
 
 
 def measure(tree: str, case: dict, threads: int) -> dict:
-    done = subprocess.run(**_command(tree, case), env=_environment(tree, threads),
-                          capture_output=True, text=True, check=False)
+    done = subprocess.run(**_child(tree, case, threads), capture_output=True, text=True,
+                          check=False)
     if done.returncode != 0:
         raise SystemExit(f"{tree}: {done.stderr.strip().splitlines()[-1]}")
     return _checked(tree, done.stdout.strip().splitlines()[-1])
@@ -106,8 +103,8 @@ def measure_paired(trees: dict[str, str], case: dict, threads: int, batches: int
     """Each tree's batch ``batches`` times in one long-lived process per tree, the trees
     taking turns batch by batch (the order reversed every other turn), so that a change of
     load hits both members of each pair alike."""
-    procs = {name: subprocess.Popen(**_command(tree, case), env=_environment(tree, threads),
-                                    stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    procs = {name: subprocess.Popen(**_child(tree, case, threads), stdin=subprocess.PIPE,
+                                    stdout=subprocess.PIPE, text=True)
              for name, tree in trees.items()}
     results: dict[str, list[dict]] = {name: [] for name in trees}
     try:
