@@ -21,6 +21,7 @@ bit-identically.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -144,9 +145,21 @@ def cauchy(rng: np.random.Generator, scale: float, cap: float, size) -> np.ndarr
 
     Sampled as ``scale * tan(pi * (u - 0.5))``, the inverse CDF (Gomez's ``rndCauchy``).
     """
-    out = scale * np.tan(np.pi * (rng.random(size) - 0.5))
+    out = scale * scalar_tan(np.pi * (rng.random(size) - 0.5))
     bad = np.abs(out) > cap
     while bad.any():
-        out[bad] = scale * np.tan(np.pi * (rng.random(int(bad.sum())) - 0.5))
+        out[bad] = scale * scalar_tan(np.pi * (rng.random(int(bad.sum())) - 0.5))
         bad = np.abs(out) > cap
     return out
+
+
+def scalar_tan(x: np.ndarray) -> np.ndarray:
+    """``tan`` of each element through the C library's scalar ``tan`` (``math.tan``).
+
+    NumPy's ``np.tan`` switches to its own SIMD kernels on AVX-512 CPUs, which differ from the
+    C library in the last bit of some values, so a seed would mutate ESP's weights differently
+    on such a machine; the scalar function gives the C library's bits whatever the CPU's
+    vector width (NEAT's mutation uses it too, :mod:`conevo.algorithms.neat_genome`).
+    """
+    x = np.asarray(x, dtype=float)
+    return np.fromiter(map(math.tan, x.ravel()), float, x.size).reshape(x.shape)

@@ -25,7 +25,6 @@ import csv
 import hashlib
 import io
 import json
-import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -40,6 +39,7 @@ from conevo.experiments.config import RunConfig, apply_overrides, load_profile, 
 from conevo.experiments.fittest import REEVALUATION_STREAM, Reevaluated, compact_team
 from conevo.experiments.folders import FolderLock, clear_leftovers, stray_files
 from conevo.experiments.methods import make_method
+from conevo.experiments.provenance import git_commit, software_stack, stack_changes
 from conevo.experiments.resume import flatten, read_record, refuse_changes
 from conevo.experiments.teamfile import load_team, save_team
 from conevo.storage import (
@@ -73,16 +73,6 @@ SEALED_FILES = ("config.json", "metrics.csv", "fittest_team.npz")
 def stream(seed: int, *key: int) -> np.random.Generator:
     """The random generator of one named stream of a run."""
     return np.random.default_rng(np.random.SeedSequence([seed, *key]))
-
-
-def git_commit() -> str | None:
-    """The commit of the source tree conevo runs from, if it is a git checkout."""
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                             cwd=Path(__file__).parent, timeout=5)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None if out.returncode == 0 else None
 
 
 def write_metrics(path: Path, rows: list[dict[str, Any]]) -> None:
@@ -256,7 +246,7 @@ class Run:
         if stray:
             raise ValueError(f"{self.folder} holds files but no config.json ({stray[0]}): "
                              "give an empty or new folder")
-        save_json(config_path, {**record, "git_commit": git_commit()})
+        save_json(config_path, {**record, "git_commit": git_commit(), "stack": software_stack()})
 
     def execute(self, resume: bool = False,
                 progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
@@ -288,6 +278,7 @@ class Run:
             fittest = Reevaluated(cfg.reeval_lifetimes) if cfg.reeval_lifetimes else None
         else:
             start, state = found
+            self._note_stack_changes()
             strategy = self.method.restore(state["strategy"])
             counters = state["counters"]
             fittest = None if state["fittest"] is None \
@@ -315,6 +306,15 @@ class Run:
             if progress is not None:
                 progress(done, cfg.generations)
         return self._finish(strategy, counters, fittest)
+
+    def _note_stack_changes(self) -> None:
+        """Say on stderr when the run resumes on another software stack or CPU than the one
+        it started on (:mod:`conevo.experiments.provenance`)."""
+        changes = stack_changes(load_config(self.folder)[1].get("stack"), software_stack())
+        if changes:
+            sys.stderr.write(f"conevo: {self.folder.name} started on another software stack "
+                             f"({'; '.join(changes)}): the generations it resumes may differ "
+                             "in rare trials from those of an uninterrupted run\n")
 
     def _generation(self, strategy, generation: int, counters: dict[str, Any],
                     fittest: Reevaluated | None) -> dict:

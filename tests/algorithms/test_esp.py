@@ -1,10 +1,12 @@
 """ESP: sub-population operators on hand-built neurons, presets, size adaptation, checkpoints."""
 
 import json
+import math
 
 import numpy as np
 import pytest
 
+from conevo.algorithms.base import cauchy
 from conevo.algorithms.esp import (
     ESP,
     Breeding,
@@ -259,3 +261,15 @@ def test_tell_rejects_wrong_fitness():
         esp.tell(np.zeros(39))
     with pytest.raises(ValueError, match="finite"):
         esp.tell(np.full(40, np.nan))
+
+
+def test_cauchy_noise_takes_the_c_library_tan_of_each_draw():
+    """ESP's Cauchy noise is ``scale * tan(pi * (u - 0.5))`` with the scalar ``math.tan``, the
+    same bits on every CPU (NumPy's SIMD ``tan`` of AVX-512 machines differs in a last bit)."""
+    scale, cap = 0.3, 2.0
+    noise = cauchy(np.random.default_rng(4), scale, cap, (50, 7))
+    draws = iter(np.random.default_rng(4).random(350).tolist())
+    first = [scale * math.tan(math.pi * (next(draws) - 0.5)) for _ in range(350)]
+    assert noise.shape == (50, 7) and np.abs(noise).max() <= cap
+    kept = [x for x in first if abs(x) <= cap]
+    assert noise.ravel()[[abs(x) <= cap for x in first]].tolist() == kept
