@@ -232,21 +232,26 @@ class Run:
         """The :data:`FINAL_IDENTITY` values of this run."""
         return {k: getattr(self.cfg, k) for k in FINAL_IDENTITY}
 
-    def _prepare(self, resume: bool) -> None:
+    def _prepare(self, resume: bool) -> dict[str, str] | None:
+        """Write or check ``config.json``; the software stack the run started on (None for a
+        folder written before stacks were recorded)."""
         config_path = self.folder / "config.json"
         record = {"config": self.cfg.to_dict(), "version": __version__}
         if config_path.exists():
             if not resume:
                 raise ValueError(f"{self.folder} already holds a run: use --resume, or "
                                  "another --out")
-            stored = load_config(self.folder)[1]["config"]
-            refuse_changes(self.folder, "run", run_options(stored), run_options(record["config"]))
-            return
+            stored = load_config(self.folder)[1]
+            refuse_changes(self.folder, "run", run_options(stored["config"]),
+                           run_options(record["config"]))
+            return stored.get("stack")
         stray = stray_files(self.folder)
         if stray:
             raise ValueError(f"{self.folder} holds files but no config.json ({stray[0]}): "
                              "give an empty or new folder")
-        save_json(config_path, {**record, "git_commit": git_commit(), "stack": software_stack()})
+        stack = software_stack()
+        save_json(config_path, {**record, "git_commit": git_commit(), "stack": stack})
+        return stack
 
     def execute(self, resume: bool = False,
                 progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
@@ -254,7 +259,7 @@ class Run:
         output_folder(self.folder)
         with FolderLock(self.folder):
             clear_leftovers(self.folder, self.folder / "checkpoints")
-            self._prepare(resume)
+            started_on = self._prepare(resume)
             if resume and (self.final_path.exists()
                            or (self.folder / "fittest_team.npz").exists()):
                 try:
@@ -263,10 +268,10 @@ class Run:
                     sys.stderr.write(f"conevo: {exc}; running {self.folder.name} again "
                                      "from its newest checkpoint (from the start if it has "
                                      "none)\n")
-            return self._evolve(resume, progress)
+            return self._evolve(resume, progress, started_on)
 
-    def _evolve(self, resume: bool, progress: Callable[[int, int], None] | None
-                ) -> dict[str, Any]:
+    def _evolve(self, resume: bool, progress: Callable[[int, int], None] | None,
+                started_on: dict[str, str] | None) -> dict[str, Any]:
         cfg = self.cfg
         checkpoints = self.folder / "checkpoints"
         metrics_path = self.folder / "metrics.csv"
@@ -278,7 +283,7 @@ class Run:
             fittest = Reevaluated(cfg.reeval_lifetimes) if cfg.reeval_lifetimes else None
         else:
             start, state = found
-            self._note_stack_changes()
+            self._note_stack_changes(started_on)
             strategy = self.method.restore(state["strategy"])
             counters = state["counters"]
             fittest = None if state["fittest"] is None \
@@ -307,10 +312,10 @@ class Run:
                 progress(done, cfg.generations)
         return self._finish(strategy, counters, fittest)
 
-    def _note_stack_changes(self) -> None:
-        """Say on stderr when the run resumes on another software stack or CPU than the one
-        it started on (:mod:`conevo.experiments.provenance`)."""
-        changes = stack_changes(load_config(self.folder)[1].get("stack"), software_stack())
+    def _note_stack_changes(self, started_on: dict[str, str] | None) -> None:
+        """Say on stderr when the run resumes on another software stack or CPU than
+        ``started_on`` (:mod:`conevo.experiments.provenance`)."""
+        changes = stack_changes(started_on, software_stack())
         if changes:
             sys.stderr.write(f"conevo: {self.folder.name} started on another software stack "
                              f"({'; '.join(changes)}): the generations it resumes may differ "
