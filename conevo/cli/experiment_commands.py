@@ -44,6 +44,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("study", help="a grid of runs: environments x methods x runs")
     add_study_arguments(p, "all ten")
+    p.add_argument("--controls-only", action="store_true",
+                   help="evaluate the controls of the runs finished so far and start no run "
+                        "(to report a study in progress)")
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("sweep", help="a study per model reading, with floors and ceilings")
@@ -112,8 +115,10 @@ def cmd_study(args: argparse.Namespace) -> int:
     study = Study.from_options(args.out, args.resume, **given_grid(args))
     with progress_bar(args.quiet, "study", "runs") as progress:
         rows = study.execute(make_executor(args.workers, args.ray), resume=args.resume,
-                             progress=progress)
-    print(f"{len(rows)} runs finished; results in {study.results_path}")
+                             progress=progress, start_runs=not args.controls_only)
+    left = len(study.specs) - len(rows)
+    print(f"{len(rows)} runs finished" + (f", {left} not finished" if left else "")
+          + f"; results in {study.results_path}")
     return 0
 
 

@@ -188,8 +188,11 @@ class Study:
             writer.writerow(rows[key])
         atomic_write(self.results_path, buf.getvalue().encode())
 
-    def execute(self, executor, resume: bool = False, progress=None) -> list[dict[str, Any]]:
-        """Run every unfinished cell with ``executor``; returns the sorted results rows."""
+    def execute(self, executor, resume: bool = False, progress=None,
+                start_runs: bool = True) -> list[dict[str, Any]]:
+        """Run every unfinished cell with ``executor``, then evaluate the controls; returns the
+        sorted results rows. ``start_runs=False`` evaluates the controls of the runs finished
+        so far and starts none (to report a study in progress; a later call finishes it)."""
         output_folder(self.out)
         with FolderLock(self.out):
             clear_leftovers(self.out, self.out / "controls")
@@ -198,7 +201,7 @@ class Study:
             # a finished run's folder is written only by the study (its homogeneous control)
             clear_leftovers(*(Path(s.folder) for s in self.specs if s.key in rows))
             self.write_results(rows)
-            todo = [s for s in self.specs if s.key not in rows]
+            todo = [s for s in self.specs if s.key not in rows] if start_runs else []
             if progress is not None:
                 progress(len(rows), len(self.specs))
             for row in executor.run(execute_run, [asdict(s) for s in todo], self.profile):

@@ -51,3 +51,13 @@ def test_a_new_run_needs_its_method_and_environment(conevo, tmp_path):
         assert code == 2 and out == "" and err.count("\n") == 1, err
         assert "give --method and --env" in err
     assert not (tmp_path / "run").exists()
+
+
+def test_controls_only_starts_no_run(conevo, tmp_path):
+    code, out, err = conevo("study", "--methods", "neat", "--envs", "1", "--runs", "1",
+                            "--profile", "smoke", "--quiet", "--controls-only",
+                            "--out", tmp_path / "study")
+    assert code == 0, err
+    assert "0 runs finished, 1 not finished" in out
+    assert (tmp_path / "study" / "controls" / "ceiling_env01.json").exists()
+    assert not list((tmp_path / "study").glob("runs/*/final.json"))

@@ -57,6 +57,30 @@ def test_a_moved_study_resumes_where_it_lies(tmp_path, monkeypatch):
     assert table(study("there", runs=1).execute(Refuse(), resume=True)) == table(first)
 
 
+class FirstOnly:
+    """An executor that runs the first item only, as a study stopped after one run."""
+
+    def run(self, fn, items, shared):
+        return SerialExecutor().run(fn, items[:1], shared)
+
+
+def test_controls_of_a_study_in_progress_and_no_new_run(tmp_path):
+    import json
+    import shutil
+
+    part = Study(load_profile("smoke"), [6], ["cone2"], 2, 11, tmp_path)
+    assert len(part.execute(FirstOnly())) == 1
+    first, second = (tmp_path / "runs" / f"env06-cone2-run0{i}" for i in (0, 1))
+    control = json.loads((first / "homogeneous.json").read_text())
+    (first / "homogeneous.json").unlink()
+    shutil.rmtree(tmp_path / "controls")
+    part = Study(load_profile("smoke"), [6], ["cone2"], 2, 11, tmp_path)
+    assert len(part.execute(Refuse(), resume=True, start_runs=False)) == 1
+    assert json.loads((first / "homogeneous.json").read_text()) == control
+    assert (tmp_path / "controls" / "floor_env06.json").exists()
+    assert not (second / "final.json").exists()
+
+
 def test_run_seeds_differ_per_cell_and_repeat():
     seeds = {run_seed(0, e, m, r) for e in (1, 2) for m in ("cone2", "neat") for r in (0, 1)}
     assert len(seeds) == 8 and run_seed(0, 1, "neat", 1) == run_seed(0, 1, "neat", 1)
