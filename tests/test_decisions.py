@@ -186,8 +186,9 @@ def current_values() -> dict[str, dict[str, object]]:
     profile = load_profile("smoke")
     values: dict[str, dict[str, object]] = {}
     for method in METHODS:
-        config = dataclasses.asdict(make_method(resolve(profile, method, 1, 0)).config())
-        values[method] = {**config, **config.pop("breeding", {})}
+        joined = make_method(resolve(profile, method, 1, 0))
+        config = dataclasses.asdict(joined.config())
+        values[method] = {**config, **config.pop("breeding", {}), **joined.join_options()}
     cfg = resolve(profile, METHODS[0], 1, 0)
     values["task"] = {k: tuple(v) if isinstance(v, list) else v
                       for k, v in cfg.task.to_dict().items()}

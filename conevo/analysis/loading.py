@@ -121,11 +121,43 @@ def load_study(folder: str | Path) -> StudyResults:
     runs.sort(key=lambda r: (r.env, METHODS.index(r.method), r.run))
     envs = sorted({k[0] for k in planned})
     controls = folder / "controls"
-    run_record = load_object(runs[0].folder / "config.json", ("config",)) if runs else {}
+    records = {r.folder.name: load_object(r.folder / "config.json", ("config",)) for r in runs}
+    check_one_reading(records)
+    run_record = records[runs[0].folder.name] if runs else {}
     return StudyResults(
         folder=folder, profile=profile, seed=seed, planned=sorted(planned), runs=runs,
         floors=_optional_controls(controls, "floor", envs),
         ceilings=_optional_controls(controls, "ceiling", envs), run_record=run_record)
+
+
+def check_one_reading(records: dict[str, dict[str, Any]]) -> None:
+    """``ValueError`` naming two runs whose ``config.json`` differ in an option other than
+    their environment and seed: the task, the protocol, or (between runs of one method) the
+    method's options. A study compares methods under one reading; a folder whose runs mix
+    readings (hand-assembled, or runs copied in) would compare readings instead."""
+    first: dict[Any, tuple[str, dict[str, Any]]] = {}
+    for name, record in records.items():
+        config = record["config"]
+        if not isinstance(config, dict):
+            raise ValueError(f"damaged file {name}/config.json: config is not a mapping")
+        parts = {"task": config.get("task"), "run": config.get("run"),
+                 (config.get("method"), "algorithm"): config.get("algorithm")}
+        for part, options in parts.items():
+            if part not in first:
+                first[part] = (name, options)
+                continue
+            other, seen = first[part]
+            if options != seen:
+                if not (isinstance(options, dict) and isinstance(seen, dict)):
+                    raise ValueError(f"the runs {other} and {name} differ in their "
+                                     f"{part if isinstance(part, str) else 'algorithm'} "
+                                     "section: a study's runs must share one reading")
+                key = next(k for k in sorted(set(options) | set(seen), key=str)
+                           if options.get(k) != seen.get(k))
+                section = part if isinstance(part, str) else part[0]
+                raise ValueError(f"the runs {other} and {name} differ in {section}.{key} "
+                                 f"({seen.get(key)!r}, {options.get(key)!r}): a study's runs "
+                                 "must share one reading")
 
 
 def read_results(path: Path) -> dict[tuple[int, str, int], float]:

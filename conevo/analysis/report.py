@@ -36,9 +36,12 @@ from conevo.analysis.cooperation import (
     fmt_share,
 )
 from conevo.analysis.figures import curves_png, figure4_png, run_values, team_size_png
+from conevo.analysis.heterogeneity import ALPHA as TEST_ALPHA
 from conevo.analysis.loading import METHOD_NAMES, METHODS, StudyResults, load_study
 from conevo.analysis.statistics import ALPHA, Comparison, welch
 from conevo.analysis.tables import (
+    DEFAULT_LABELLING,
+    Labelling,
     TeamComposition,
     fmt,
     markdown_table,
@@ -321,12 +324,12 @@ def composition_part(study: StudyResults, teams: Sequence[TeamComposition], meth
         if team is None:
             why = ("not run" if env not in study.envs
                    else f"no finished {METHOD_NAMES[method]} run")
-            checks.append(Check(env, UNDECIDED, why, ("-",) * 5))
+            checks.append(Check(env, UNDECIDED, why, ("-",) * 6))
             continue
         c = team.counts
         cells = (str(team.run), fmt(team.team_fitness), str(team.team_size),
                  f"{c['A']}/{c['B']}/{c['C']}/{c['none']} ({team.inactive})",
-                 "yes" if team.heterogeneous else "no")
+                 fmt_p(team.p_exchangeable), "yes" if team.heterogeneous else "no")
         floor = floor_of(study, env)
         blocked = cooperation_gate(study, env, gate)
         if blocked:
@@ -344,7 +347,7 @@ def composition_part(study: StudyResults, teams: Sequence[TeamComposition], meth
                                 "heterogeneous" if team.heterogeneous else "homogeneous",
                                 cells))
     headers = ("env", "fittest run", "team fitness", "robots",
-               "A/B/C/non-specialists (inactive)", "heterogeneous")
+               "A/B/C/non-specialists (inactive)", "p (robots alike)", "heterogeneous")
     return Part(statement, tuple(envs), headers, tuple(checks))
 
 
@@ -396,18 +399,20 @@ class Report:
     notes: list[str]  # what could not be judged or shown (missing controls)
 
 
-def write_report(study_dir: str | Path, out_dir: str | Path) -> Report:
-    """Analyse a study folder and write the report files (:data:`OUTPUTS`) into ``out_dir``."""
+def write_report(study_dir: str | Path, out_dir: str | Path,
+                 labelling: Labelling = DEFAULT_LABELLING) -> Report:
+    """Analyse a study folder and write the report files (:data:`OUTPUTS`) into ``out_dir``;
+    ``labelling`` says how Table IV and C4 read behaviour (decisions P8)."""
     out = output_path(out_dir)
     study = load_study(study_dir)
     if not study.runs:
         raise ValueError(f"{study_dir} holds no finished run yet")
     comps = comparisons(study)
-    teams = table4(study)
+    teams = table4(study, labelling)
     cells = cooperation_cells(study)
     claims = judge_claims(study, comps, teams, cells)
     files = {
-        "report.md": report_markdown(study, comps, teams, claims, cells).encode(),
+        "report.md": report_markdown(study, comps, teams, claims, cells, labelling).encode(),
         "figure4.png": figure4_png(study),
         "table4.csv": table4_csv(teams).encode(),
         "table4.md": table4_markdown(teams).encode(),
@@ -421,7 +426,8 @@ def write_report(study_dir: str | Path, out_dir: str | Path) -> Report:
 
 def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison],
                     teams: Sequence[TeamComposition], claims: Sequence[Claim],
-                    cells: dict[tuple[int, str], CooperationCell]) -> str:
+                    cells: dict[tuple[int, str], CooperationCell],
+                    labelling: Labelling = DEFAULT_LABELLING) -> str:
     """The text of ``report.md``."""
     commit = (study.run_record.get("git_commit") or "")[:10]
     lines = [f"# Reproduction report: {study.folder.name}", "",
@@ -439,7 +445,7 @@ def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison
         lines += [f"**Missing controls.** {note}.", ""]
     lines += what_was_run(study)
     lines += cooperation_section(study, cells)
-    lines += decision_rules()
+    lines += decision_rules(labelling)
     lines += ["## Evidence", ""]
     for c in claims:
         lines += [f"### {c.key}: {c.statement}", "", f"Verdict: **{c.verdict}**.", ""]
@@ -463,8 +469,12 @@ def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison
         "## Table IV: behavioural composition of the fittest teams", "",
         "The fittest team of a cell is that of the run with the highest final team fitness. "
         "Robots are labelled from the grips of its evaluation lifetimes (S < 0.5: specialist "
-        "of the type gripped most often; see docs/analysis.md). The paper lists CONE-2 only; "
-        "it calls every fittest NEAT team homogeneous and non-specialised.", "",
+        f"of the type gripped most often; S read as `{labelling.s_reading}`, see "
+        "docs/analysis.md). *labels: two kinds*: the labels hold two specialisations (the "
+        "paper's criterion); *p (robots alike)*: the permutation test of the robots' grips "
+        "(low: the robots grip different types); *heterogeneous*: the verdict under the "
+        f"`{labelling.rule}` rule. The paper lists CONE-2 only; it calls every fittest NEAT "
+        "team homogeneous and non-specialised.", "",
         table4_markdown(teams),
         "## Statistics", "",
         f"Two-sided Welch t-tests at alpha = {ALPHA} on the per-run values; Cohen's d with the "
@@ -603,8 +613,14 @@ def fairness_lines(study: StudyResults, task: dict) -> list[str]:
             f"The fittest team of a run is {fittest}.", ""]
 
 
-def decision_rules() -> list[str]:
+def decision_rules(labelling: Labelling = DEFAULT_LABELLING) -> list[str]:
     """The rules the verdicts follow, written out in the report."""
+    if labelling.rule == "test":
+        hetero = ("heterogeneous = at least two different specialisations among the labels "
+                  "and the permutation test of the robots' grips rejecting robots that grip "
+                  f"alike (p < {TEST_ALPHA}; a team of clones passes it at that rate)")
+    else:
+        hetero = "heterogeneous = at least two different specialisations among the labels"
     k9, k10 = math.ceil(MAJORITY * 9), math.ceil(MAJORITY * 10)
     return ["## Decision rules", "",
             "Each claim is split into parts; each part states something about a set of "
@@ -640,8 +656,8 @@ def decision_rules() -> list[str]:
             f"mean fitness is within {FLOOR_MARGIN} of the random floor (a team that never "
             "improves stagnates and grows to the cap whatever the task demands).",
             "- Heterogeneity (C4): the fittest team (highest final team fitness) of each "
-            "environment is labelled robot by robot (docs/analysis.md); heterogeneous = at "
-            "least two different specialisations. CONE-2 teams must be heterogeneous in "
+            f"environment is labelled robot by robot (docs/analysis.md); {hetero}. "
+            "CONE-2 teams must be heterogeneous in "
             "environments 2-10, NEAT teams must not be in environments 1-10. Undecided when "
             "no robot of the team gripped a block (there is no behaviour to label) or the "
             f"team's fitness is within {FLOOR_MARGIN} of the random floor (what it grips is "

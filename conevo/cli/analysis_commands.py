@@ -15,6 +15,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="figures, tables, statistics and verdicts of a study")
     p.add_argument("study_dir", metavar="STUDY_DIR", help="a folder written by conevo study")
     p.add_argument("--out", required=True, help="folder for report.md and the figures")
+    from conevo.analysis.heterogeneity import RULES
+    from conevo.analysis.specialization import S_READINGS
+
+    p.add_argument("--s-reading", choices=S_READINGS, default=S_READINGS[0],
+                   help="how a robot's specialisation S is read from its lifetimes: the mean "
+                        "of per-lifetime S (the paper's), S pooled over lifetimes, or N = "
+                        "iterations (docs/analysis.md)")
+    p.add_argument("--heterogeneity", choices=RULES, default=RULES[0],
+                   help="when a team is heterogeneous (Table IV, C4): two specialisations "
+                        "among the labels and a permutation test that clones pass (test), "
+                        "or the labels alone (labels)")
     p.set_defaults(func=cmd_report)
     p = sub.add_parser("ladder", help="a budget ladder (a study per rung) against its budget")
     p.add_argument("ladder_dir", metavar="LADDER_DIR",
@@ -25,8 +36,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from conevo.analysis.report import write_report
+    from conevo.analysis.tables import Labelling
 
-    print_verdicts(write_report(args.study_dir, args.out))
+    print_verdicts(write_report(args.study_dir, args.out,
+                                Labelling(args.s_reading, args.heterogeneity)))
     return 0
 
 

@@ -7,6 +7,9 @@ This is the only place where the task and the algorithms are joined:
   share of the blocks it connected, plus any delivery credit, over R_max, lifetime mean).
 * NEAT (decisions H1, F5): a candidate is one genome, run as a homogeneous team of
   ``max_robots`` clones; it is credited with the team's selection fitness ``sum_p g_p``.
+  With ``neat.team = "champion"`` (decisions P9) a genome is instead one robot of a team
+  whose other robots are copies of the fittest genome so far, and is credited with its own
+  ``g``; the run's fittest team is still the fittest genome cloned.
 
 Both methods' networks take their sigmoid slope from the task option ``sigmoid_slope`` when
 it is set, one value for both (decisions P4); unset, each keeps its own unit (D1, H6).
@@ -43,14 +46,21 @@ class Method:
         """The strategy's validated configuration (``ValueError`` naming a bad option)."""
         raise NotImplementedError
 
+    def join_options(self) -> dict[str, Any]:
+        """The options of the method's section that set how it meets the task rather than
+        the strategy (NEAT's ``team``), at their values."""
+        return {}
+
     def make_strategy(self, seed: int | np.random.Generator) -> Strategy:
         raise NotImplementedError
 
     def restore(self, state: dict[str, Any]) -> Strategy:
         raise NotImplementedError
 
-    def team_rows(self, cands: Candidates) -> np.ndarray:
-        """``[trials, robots]`` network rows of every team trial."""
+    def teams(self, strategy: Strategy, cands: Candidates) -> tuple[DenseNets | GraphNets,
+                                                                     np.ndarray]:
+        """The networks and the ``[trials, robots]`` rows of every team trial of the
+        generation ``cands`` (a candidate's team may borrow networks of the strategy's)."""
         raise NotImplementedError
 
     def credit(self, outcome: Outcome, cands: Candidates) -> np.ndarray:
@@ -109,8 +119,8 @@ class Cone2Method(Method):
 
         return CONE2.from_state_dict(state)
 
-    def team_rows(self, cands: Candidates) -> np.ndarray:
-        return np.asarray(cands.rows, np.int64)
+    def teams(self, strategy: Strategy, cands: Candidates) -> tuple[DenseNets, np.ndarray]:
+        return cands.nets, np.asarray(cands.rows, np.int64)
 
     def credit(self, outcome: Outcome, cands: Candidates) -> np.ndarray:
         return outcome.selection_fitness()[:, : cands.team_size]
@@ -119,21 +129,45 @@ class Cone2Method(Method):
         return int(strategy.team_size)
 
 
+#: How a NEAT genome meets the task (``neat.team``, decisions H1 and P9): as a team of clones
+#: credited with the team's fitness, or as one robot among copies of the fittest genome so far
+#: credited with its own.
+NEAT_TEAMS = ("clones", "champion")
+
+
+def neat_team(section: dict[str, Any]) -> str:
+    """The team reading of a ``neat`` section (``ValueError`` naming the choices)."""
+    team = section.get("team", NEAT_TEAMS[0])
+    if team not in NEAT_TEAMS:
+        raise ValueError(f"neat.team must be one of {', '.join(NEAT_TEAMS)}, got {team!r}")
+    return team
+
+
 class NeatMethod(Method):
     name = "neat"
 
     @staticmethod
     def keys() -> frozenset[str]:
-        """``NEATConfig`` fields, less the network's inputs and outputs (the task's)."""
+        """``NEATConfig`` fields, less the network's inputs and outputs (the task's), and
+        ``team`` (:data:`NEAT_TEAMS`)."""
         from conevo.algorithms.neat import NEATConfig
 
         return frozenset({f.name for f in dataclasses.fields(NEATConfig)}
-                         - {"num_inputs", "num_outputs"})
+                         - {"num_inputs", "num_outputs"} | {"team"})
+
+    @property
+    def team(self) -> str:
+        """The team reading (``neat.team``)."""
+        return neat_team(self.cfg.algorithm)
+
+    def join_options(self) -> dict[str, Any]:
+        return {"team": self.team}
 
     def config(self):
         from conevo.algorithms.neat import NEATConfig
 
-        section = dict(self.cfg.algorithm)
+        neat_team(self.cfg.algorithm)  # validated with the rest of the section
+        section = {k: v for k, v in self.cfg.algorithm.items() if k != "team"}
         section.setdefault("pop_size", self.cfg.team_trials_per_generation)
         if section["pop_size"] != self.cfg.team_trials_per_generation:
             raise ValueError("neat.pop_size must equal run.team_trials_per_generation "
@@ -156,10 +190,22 @@ class NeatMethod(Method):
 
         return NEAT.from_state_dict(state)
 
-    def team_rows(self, cands: Candidates) -> np.ndarray:
-        return np.repeat(np.asarray(cands.rows[:, :1], np.int64), self.cfg.max_robots, axis=1)
+    def teams(self, strategy: Strategy, cands: Candidates) -> tuple[GraphNets, np.ndarray]:
+        """Clones of each genome; or each genome as robot 0 beside copies of the champion,
+        the best genome so far (before any fitness is known, the generation's first genome),
+        appended to the batch as its last network."""
+        own = np.asarray(cands.rows[:, :1], np.int64)
+        if self.team == "clones":
+            return cands.nets, np.repeat(own, self.cfg.max_robots, axis=1)
+        champion = strategy.best().nets if strategy.generation else cands.nets.take([0])
+        nets = GraphNets.concat([cands.nets, champion])
+        rows = np.full((len(cands), self.cfg.max_robots), cands.nets.size, np.int64)
+        rows[:, :1] = own
+        return nets, rows
 
     def credit(self, outcome: Outcome, cands: Candidates) -> np.ndarray:
+        if self.team == "champion":
+            return outcome.selection_fitness()[:, 0]
         return outcome.selection_fitness().sum(axis=1)
 
     def team_of(self, best: Candidate) -> tuple[DenseNets | GraphNets, np.ndarray]:

@@ -327,8 +327,8 @@ class Run:
         cands = strategy.ask()
         scen = draw_scenarios(cfg.task, self.env, cfg.max_robots, cfg.lifetimes,
                               stream(cfg.seed, 1, generation))
-        outcome = engine.simulate(cfg.task, self.env, cands.nets,
-                                  Trials.build(self.method.team_rows(cands), scen))
+        nets, rows = self.method.teams(strategy, cands)
+        outcome = engine.simulate(cfg.task, self.env, nets, Trials.build(rows, scen))
         credit = self.method.credit(outcome, cands)
         team = credit.sum(axis=1) if credit.ndim == 2 else credit
         team_size = self.method.team_size(strategy)

@@ -49,9 +49,10 @@ def time_generation(cfg: RunConfig, warm_generations: int = 1) -> dict[str, Any]
         cands = strategy.ask()
         scen = draw_scenarios(cfg.task, run.env, cfg.max_robots, cfg.lifetimes,
                               stream(cfg.seed, 1, generation))
-        trials = Trials.build(run.method.team_rows(cands), scen)
+        nets, rows = run.method.teams(strategy, cands)
+        trials = Trials.build(rows, scen)
         start = time.perf_counter()
-        out = engine.simulate(cfg.task, run.env, cands.nets, trials)
+        out = engine.simulate(cfg.task, run.env, nets, trials)
         engine_s = time.perf_counter() - start
         steps = out.robot_steps()
         start = time.perf_counter()

@@ -154,6 +154,29 @@ class GraphNets:
         n_slots = p + 1 + o + max(h for _, _, h in packed)
         return cls(p, o, order_a, n_compute, in_start, in_src, in_w, n_slots, float(slope))
 
+    @classmethod
+    def concat(cls, batches: list[GraphNets]) -> GraphNets:
+        """One batch of the graphs of ``batches``, in order (padding changes no result: a
+        graph reads only its own ``n_compute`` nodes and their links)."""
+        first = batches[0]
+        if any((b.n_inputs, b.n_outputs, b.slope) != (first.n_inputs, first.n_outputs,
+                                                       first.slope) for b in batches):
+            raise ValueError("graphs of one batch must share inputs, outputs and slope")
+        c_max = max(b.order.shape[1] for b in batches)
+        l_max = max(b.in_src.shape[1] for b in batches)
+
+        def padded(a: np.ndarray, width: int, edge: bool = False) -> np.ndarray:
+            return np.pad(a, ((0, 0), (0, width - a.shape[1])), mode="edge" if edge else
+                          "constant")
+
+        return cls(first.n_inputs, first.n_outputs,
+                   np.concatenate([padded(b.order, c_max) for b in batches]),
+                   np.concatenate([b.n_compute for b in batches]),
+                   np.concatenate([padded(b.in_start, c_max + 1, edge=True) for b in batches]),
+                   np.concatenate([padded(b.in_src, l_max) for b in batches]),
+                   np.concatenate([padded(b.in_w, l_max) for b in batches]),
+                   max(b.n_slots for b in batches), first.slope)
+
     def take(self, index: np.ndarray | list[int]) -> GraphNets:
         """The sub-batch of the graphs at ``index``."""
         index = np.asarray(index, dtype=np.int64)

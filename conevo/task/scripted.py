@@ -16,6 +16,13 @@ plays by exactly the rules the networks play by.
 With ``cooperate = False`` the team never puts two robots on one block: it joins only what
 needs a single holder and stops where the schema first needs more, which measures the *solo
 ceiling* of an environment (:func:`conevo.task.rules.solo_ceiling` computes it from the rules).
+
+The plan hands out work in robot order, so robot 0 is not robot 9: the team is one
+planner, not ten alike robots. With ``random_order`` the robots are taken in a fresh random
+order at every iteration, which makes them exchangeable (any robot as likely as any other to
+get any work); with ``specialties`` (a block type per robot) each robot works only on blocks
+of its own type, a team of true specialists. The two are the teams on which the heterogeneity
+test of :mod:`conevo.analysis.heterogeneity` is checked.
 """
 
 from __future__ import annotations
@@ -36,12 +43,17 @@ _STAGERS = 6         # at most this many robots wait with fetched blocks
 class ScriptedTeam:
     """Privileged controller of every robot of every arena of a :class:`World`."""
 
-    def __init__(self, world: World, rng: np.random.Generator, cooperate: bool = True) -> None:
+    def __init__(self, world: World, rng: np.random.Generator, cooperate: bool = True,
+                 specialties: np.ndarray | None = None, random_order: bool = False) -> None:
         if world.p.move_mode != "formula":
             raise ValueError("the scripted team drives robots with move_mode = formula")
+        if specialties is not None and np.shape(specialties) != (world.R,):
+            raise ValueError(f"specialties must give one block type per robot ({world.R})")
         self.w = world
         self.rng = rng
         self.cooperate = cooperate
+        self.specialties = None if specialties is None else np.asarray(specialties, np.int64)
+        self.random_order = random_order
         self.schema = world.env.schema_types()
         self.zone = np.asarray(world.p.zone_center)
         self.task = np.full((world.B, world.R), -1)       # block each robot works on
@@ -64,6 +76,8 @@ class ScriptedTeam:
     def _plan(self, b: int, out: np.ndarray) -> None:
         w = self.w
         present = np.nonzero(w.present[b])[0]
+        if self.random_order:
+            present = self.rng.permutation(present)
         free = ~w.connected[b]
         # forget tasks on blocks that are gone
         for i in present:
@@ -74,7 +88,8 @@ class ScriptedTeam:
         target, need = self._target(b)
         if target >= 0:
             crew = [i for i in present if self.task[b, i] == target]
-            others = [i for i in present if i not in crew]
+            others = [i for i in present if i not in crew
+                      and self._fits(i, int(w.btype[target]))]
             # carriers of other blocks are not pulled off them; idle robots come first
             others.sort(key=lambda i: (w.holding[b, i] >= 0,
                                        self._dist(w.rpos[b, i], w.bpos[b, target])))
@@ -91,7 +106,10 @@ class ScriptedTeam:
         for i in present:
             if self.task[b, i] >= 0 or staged >= _STAGERS or not wanted:
                 continue
-            kind = wanted.pop(0)
+            pick = next((k for k, kind in enumerate(wanted) if self._fits(i, kind)), None)
+            if pick is None:
+                continue
+            kind = wanted.pop(pick)
             pool = [j for j in np.nonzero(free & (w.btype == kind))[0] if j not in taken]
             if pool:
                 j = min(pool, key=lambda j: self._dist(w.rpos[b, i], w.bpos[b, j]))
@@ -100,6 +118,10 @@ class ScriptedTeam:
                 staged += 1
         for i in present:
             self._drive(b, i, target, out[i])
+
+    def _fits(self, i: int, kind: int) -> bool:
+        """Whether robot ``i`` works on blocks of type ``kind`` (any, without specialties)."""
+        return self.specialties is None or self.specialties[i] == kind
 
     def _target(self, b: int) -> tuple[int, int]:
         """The free block to join next and the holders it needs (-1 when none).
@@ -226,15 +248,18 @@ class ScriptedTeam:
 
 
 def run_scripted(params: TaskParams, env: Environment, trials: Trials,
-                 rng: np.random.Generator, recorder=None, cooperate: bool = True) -> Outcome:
-    """Every lifetime of every trial played by the scripted team (NumPy rules)."""
+                 rng: np.random.Generator, recorder=None, cooperate: bool = True,
+                 specialties: np.ndarray | None = None, random_order: bool = False) -> Outcome:
+    """Every lifetime of every trial played by the scripted team (NumPy rules); with
+    ``specialties`` (a block type per robot slot) each robot keeps to its type, with
+    ``random_order`` the robots are taken in a fresh random order at every iteration."""
     trials.check(env, 1 << 30)
     out = empty_outcome(trials.n_trials, trials.lifetimes, trials.slots, len(env.schema),
                         trials.n_robots)
     for life in range(trials.lifetimes):
         world = World(params, env, trials.robots[:, life], trials.blocks[:, life],
                       trials.n_robots, trials.keys[:, life])
-        team = ScriptedTeam(world, rng, cooperate)
+        team = ScriptedTeam(world, rng, cooperate, specialties, random_order)
         if recorder is not None and life == 0:
             recorder.record(world)
         for _ in range(params.iterations):

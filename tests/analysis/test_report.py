@@ -41,15 +41,17 @@ def verdicts(report_md: str) -> dict[str, list[str]]:
 
 
 def write_run(folder, env, method, index, fitness, team, grips, switches, control=None,
-              generations=6, coop=None):
-    """A finished run as the experiment layer writes it (only the fields the report reads);
-    ``coop`` cooperative joins per lifetime (None: a run that did not record cooperation)."""
+              generations=6, coop=None, lifetimes=4):
+    """A finished run as the experiment layer writes it (only the fields the report reads),
+    the same grips in each of ``lifetimes`` evaluation lifetimes; ``coop`` cooperative joins
+    per lifetime (None: a run that did not record cooperation)."""
     robots = len(grips)
     final = {"method": method, "env": env, "seed": index, "team_fitness": fitness,
              "team_size": team, "populations": team, "evaluations": 600 * generations,
              "robot_steps": 600 * generations * 3 * 1000 * team, "wall_s": 1.5,
-             "eval_lifetimes": 1, "grips": [grips], "switches": [switches],
-             "hold_steps": [[[10 * g for g in robot] for robot in grips]]}
+             "eval_lifetimes": lifetimes, "grips": [grips] * lifetimes,
+             "switches": [switches] * lifetimes,
+             "hold_steps": [[[10 * g for g in robot] for robot in grips]] * lifetimes}
     if coop is not None:
         final.update(cooperative_joins=coop, co_hold_steps=40.0 * coop,
                      cooperative_fitness=min(fitness, 0.05 * coop))

@@ -7,16 +7,24 @@ from pathlib import Path
 import numpy as np
 
 from conevo.analysis.loading import RunResult, StudyResults
-from conevo.analysis.tables import TABLE4_COLUMNS, fittest_run, table4, table4_csv, table4_markdown
+from conevo.analysis.tables import (
+    TABLE4_COLUMNS,
+    Labelling,
+    fittest_run,
+    table4,
+    table4_csv,
+    table4_markdown,
+)
 
 A, B, C = [1, 0, 0], [0, 1, 0], [0, 0, 1]
 NONE = [0, 0, 0]
 
 
-def run(env, method, index, fitness, robot_grips, switches):
-    """A run whose fittest team was evaluated on one lifetime with the given grips."""
-    final = {"team_fitness": fitness, "grips": [robot_grips], "switches": [switches],
-             "hold_steps": [robot_grips]}
+def run(env, method, index, fitness, robot_grips, switches, lifetimes=4):
+    """A run whose fittest team was evaluated on ``lifetimes`` lifetimes, each with the given
+    grips."""
+    final = {"team_fitness": fitness, "grips": [robot_grips] * lifetimes,
+             "switches": [switches] * lifetimes, "hold_steps": [robot_grips] * lifetimes}
     return RunResult(env=env, method=method, run=index, folder=Path("."), final=final,
                      metrics={"generation": np.arange(1.0, 3.0)})
 
@@ -65,6 +73,19 @@ def test_table4_counts_specialists_per_cell():
     assert not five.heterogeneous and five.gripped
 
 
+def test_the_test_rule_needs_evidence_the_labels_rule_does_not():
+    """With one evaluation lifetime no permutation can tell the robots apart: the labels say
+    heterogeneous, the test (decisions P8) cannot, so the team is not called heterogeneous."""
+    one = synthetic()
+    one.runs[1] = run(2, "cone2", 1, 0.70, [specialist(A), specialist(B), specialist(C)],
+                      [0, 0, 0], lifetimes=1)
+    test_rule = {(r.env, r.method): r for r in table4(one)}[(2, "cone2")]
+    labels_rule = {(r.env, r.method): r for r in table4(one, Labelling(rule="labels"))}[
+        (2, "cone2")]
+    assert test_rule.labels_heterogeneous and test_rule.p_exchangeable == 1.0
+    assert not test_rule.heterogeneous and labels_rule.heterogeneous
+
+
 def test_table4_csv_and_markdown():
     rows = table4(synthetic())
     parsed = list(csv.DictReader(io.StringIO(table4_csv(rows))))
@@ -72,8 +93,11 @@ def test_table4_csv_and_markdown():
     assert parsed[0] == {"env": "2", "method": "cone2", "run": "1", "team_fitness": "0.7",
                          "team_size": "5", "a_specialists": "2", "b_specialists": "1",
                          "c_specialists": "1", "non_specialists": "1", "inactive": "0",
-                         "heterogeneous": "True"}
+                         "labels_heterogeneous": "True", "p_exchangeable": parsed[0][
+                             "p_exchangeable"], "heterogeneous": "True"}
+    assert float(parsed[0]["p_exchangeable"]) < 0.05
     md = table4_markdown(rows).splitlines()
     assert len(md) == 2 + len(rows)
-    assert md[2].startswith("| 2 | CONE-2 | 1 | 0.700 | 5 | 2 | 1 | 1 | 1 | 0 | yes | 4/4/2/0 |")
-    assert md[3].endswith("| no | - |")   # the paper lists no NEAT composition
+    assert md[2].startswith("| 2 | CONE-2 | 1 | 0.700 | 5 | 2 | 1 | 1 | 1 | 0 | yes | ")
+    assert md[2].endswith("| yes | 4/4/2/0 |")
+    assert md[3].endswith("| no | 1.000 | no | - |")   # the paper lists no NEAT composition
