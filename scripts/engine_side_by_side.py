@@ -3,8 +3,10 @@
 Each tree runs in its own process (``PYTHONPATH`` = the tree), on the same batches, in
 alternating rounds so that a change of machine load hits every tree alike; the best round of
 each is reported. The batches are those of ``conevo bench`` (600 trials of 10 robots, one
-lifetime of 3000 iterations, environment 3) for random teams, and the same for each evolved
-team file given, each under the literal and the plausible reading::
+lifetime of 3000 iterations, environment 3) for random teams, the same for each evolved team
+file given, each under the literal and the plausible reading, and, for each ``--fixture``,
+the engine call of the generation a committed late-generation population would run next
+(its own trials, reading and scenes)::
 
     git worktree add /tmp/before <commit>
     python scripts/engine_side_by_side.py --tree before=/tmp/before --tree after=. \\
@@ -44,7 +46,25 @@ case = json.loads(sys.argv[1])
 params = TaskParams.from_model(case["model"], iterations=case["iterations"])
 env = get_environment(case["env"])
 rng = np.random.default_rng(case["seed"])
-if case["team"] is None:
+if case.get("fixture"):  # a late-generation population: the generation it would run next
+    import tempfile
+    from pathlib import Path
+    from conevo.experiments.checkpoints import load_state
+    from conevo.experiments.run import Run, load_config, stream
+    folder = Path(case["fixture"])
+    cfg = load_config(folder, same_version=False)[0]
+    state = load_state(folder / "population.npz")
+    run = Run(cfg, Path(tempfile.mkdtemp()))
+    strategy = run.method.restore(state["strategy"])
+    cands = strategy.ask()
+    if hasattr(run.method, "teams"):
+        nets, rows = run.method.teams(strategy, cands)
+    else:  # an older tree
+        nets, rows = cands.nets, run.method.team_rows(cands)
+    params, env = cfg.task, run.env
+    trials = Trials.build(rows, draw_scenarios(params, env, cfg.max_robots, cfg.lifetimes,
+                                               stream(cfg.seed, 1, state["generation"])))
+elif case["team"] is None:
     env, nets, trials = random_team_batch(params, case["env"], case["trials"], 10, 1, rng)
 else:  # the team file's arrays only: an older tree may not know its task options
     from conevo.networks import load_nets
@@ -127,6 +147,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tree", action="append", required=True, metavar="NAME=PATH")
     parser.add_argument("--team", action="append", default=[], metavar="FILE:ENV")
+    parser.add_argument("--fixture", action="append", default=[], metavar="DIR",
+                        help="a late-generation population (docs/results/engine-fixtures/): "
+                             "the engine call of the generation it would run next, under its "
+                             "own reading and settings")
     parser.add_argument("--trials", type=int, default=600)
     parser.add_argument("--iterations", type=int, default=3000)
     parser.add_argument("--threads", type=int, default=2)
@@ -150,6 +174,8 @@ def main() -> None:
             path, _, env = spec.rpartition(":")
             cases.append({"name": f"{os.path.basename(path)}, {model}", "model": model,
                           "env": int(env), "team": os.path.abspath(path)})
+    cases += [{"name": os.path.basename(os.path.normpath(d)), "model": "literal", "env": 1,
+               "team": None, "fixture": os.path.abspath(d)} for d in args.fixture]
     rows = []
     for case in cases:
         case.update(trials=args.trials, iterations=args.iterations, seed=0, cpu=args.cpu,

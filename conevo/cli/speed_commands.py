@@ -2,7 +2,8 @@
 
 ``speed engine`` times the compiled engine and the NumPy reference on random teams
 (robot-steps per second); ``speed generation`` times one generation of a real run against the
-engine call alone inside it. ``bench`` and ``timing`` are their former names, kept as
+engine call alone inside it; ``speed fixture`` one generation of a committed late-generation
+population, the work the studies pay for. ``bench`` and ``timing`` are their former names, kept as
 aliases. (``conevo benchmark`` is another thing: how many evaluations NEAT and ESP need on the
 classic problems.)
 """
@@ -17,6 +18,8 @@ from conevo.cli.options import add_set_argument, parse_assignments
 
 ENGINE_HELP = "engine throughput at paper settings, in robot-steps per second"
 GENERATION_HELP = "one generation of a run against the engine alone"
+FIXTURE_HELP = ("one generation of a committed late-generation population "
+                "(docs/results/engine-fixtures/), phase by phase")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,6 +30,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     engine_arguments(what.add_parser("engine", help=ENGINE_HELP, description=ENGINE_HELP))
     generation_arguments(what.add_parser("generation", help=GENERATION_HELP,
                                          description=GENERATION_HELP))
+    p = what.add_parser("fixture", help=FIXTURE_HELP, description=FIXTURE_HELP)
+    p.add_argument("fixture", metavar="DIR", help="a fixture folder (config.json and "
+                   "population.npz), e.g. docs/results/engine-fixtures/x25-env06-neat-gen500")
+    p.add_argument("--repeats", type=int, default=1, help="generations from the same state; "
+                   "the fastest of each phase is reported (default 1)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=cmd_speed_fixture)
     engine_arguments(sub.add_parser("bench", help="the former name of speed engine"))
     generation_arguments(sub.add_parser("timing", help="the former name of speed generation"))
 
@@ -70,6 +80,26 @@ def cmd_speed_engine(args: argparse.Namespace) -> int:
     print(f"reference  {result['reference_robot_steps_per_s'] / 1e6:8.3f} M robot-steps/s")
     print(f"speed-up   {result['speedup']:8.1f} x")
     print(f"network evaluations skipped: {100 * result['skipped_share']:.1f} %")
+    return 0
+
+
+def cmd_speed_fixture(args: argparse.Namespace) -> int:
+    from conevo.experiments.timing import fixture_speed
+
+    result = fixture_speed(args.fixture, args.repeats)
+    if args.json:
+        print(json.dumps(result, indent=2))
+        return 0
+    print(f"{result['method']} env {result['env']} ({result['model']}), generation "
+          f"{result['generation']}: {result['team_trials']} team trials of "
+          f"{result['robots']} robots, {result['robot_steps'] / 1e6:.1f} M robot-steps")
+    print(f"  ask     {result['ask_s']:8.2f} s")
+    print(f"  engine  {result['engine_s']:8.2f} s ({result['robot_steps_per_s'] / 1e6:.2f} M "
+          f"robot-steps/s, {result['threads']} threads, {100 * result['skipped_share']:.1f} % "
+          "of network evaluations skipped)")
+    print(f"  tell    {result['tell_s']:8.2f} s")
+    print(f"  networks: {result['units_per_network']:.1f} units, "
+          f"{result['weights_per_network']:.1f} weights each")
     return 0
 
 

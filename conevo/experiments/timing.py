@@ -65,3 +65,86 @@ def time_generation(cfg: RunConfig, warm_generations: int = 1) -> dict[str, Any]
         "overhead": generation_s / engine_s - 1.0,
         "robot_steps_per_s": steps / engine_s, "threads": engine.threads(),
     }
+
+
+#: The checkpoint a fixture folder holds beside its ``config.json``.
+FIXTURE_CHECKPOINT = "population.npz"
+
+
+def fixture_speed(folder: str | Path, repeats: int = 1) -> dict[str, Any]:
+    """One generation of a committed late-generation population, phase by phase.
+
+    A fixture (``docs/results/engine-fixtures/``) is a run's ``config.json`` and one of its
+    checkpoints, renamed :data:`FIXTURE_CHECKPOINT`: the population the studies actually pay
+    for. The strategy is restored from it and runs its next generation as the run would
+    (the same scenes, team trials and engine call), ``repeats`` times from the same state;
+    the fastest repeat of each phase is reported: ``ask`` (the candidates and their
+    networks), ``engine`` (the simulation), ``tell`` (credit and breeding), with the engine's
+    robot-steps per second, the share of network evaluations it skipped, and the networks'
+    sizes. ``ValueError`` names a fixture that is missing, damaged or of another run.
+    """
+    from conevo.experiments.checkpoints import load_state
+    from conevo.experiments.run import load_config
+
+    check_int_option("repeats", repeats, 1)
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ValueError(f"no such fixture folder: {folder}")
+    cfg = load_config(folder, same_version=False)[0]
+    path = folder / FIXTURE_CHECKPOINT
+    if not path.exists():
+        raise ValueError(f"{folder} is not a fixture: it holds no {FIXTURE_CHECKPOINT}")
+    state = load_state(path)
+    if state.get("run") != cfg.fingerprint() or not isinstance(state.get("generation"), int):
+        raise ValueError(f"{path} does not belong to the run of {folder / 'config.json'}")
+    engine.warm_up()
+    best: dict[str, float] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        run = Run(cfg, Path(tmp))
+        for _ in range(repeats):
+            strategy = run.method.restore(state["strategy"])
+            times, out, nets = _one_generation(run, strategy, state["generation"])
+            best = {k: min(v, best.get(k, v)) for k, v in times.items()}
+    sizes = _network_sizes(nets)
+    return {
+        "fixture": str(folder), "method": cfg.method, "env": cfg.env,
+        "model": cfg.task.model, "generation": state["generation"] + 1,
+        "team_trials": int(out.team_fitness.shape[0]), "robots": int(out.fitness.shape[2]),
+        "lifetimes": cfg.lifetimes, "robot_steps": int(out.robot_steps()),
+        "robot_steps_per_s": out.robot_steps() / best["engine"],
+        "skipped_share": float(out.skipped_share()), "threads": engine.threads(),
+        **{f"{k}_s": v for k, v in best.items()}, **sizes,
+    }
+
+
+def _one_generation(run: Run, strategy, generation: int):
+    """Seconds of each phase of one generation, its outcome and its networks."""
+    cfg = run.cfg
+    start = time.perf_counter()
+    cands = strategy.ask()
+    nets, rows = run.method.teams(strategy, cands)
+    scen = draw_scenarios(cfg.task, run.env, cfg.max_robots, cfg.lifetimes,
+                          stream(cfg.seed, 1, generation))
+    trials = Trials.build(rows, scen)
+    asked = time.perf_counter()
+    out = engine.simulate(cfg.task, run.env, nets, trials)
+    simulated = time.perf_counter()
+    strategy.tell(run.method.credit(out, cands))
+    told = time.perf_counter()
+    return {"ask": asked - start, "engine": simulated - asked, "tell": told - simulated}, out, nets
+
+
+def _network_sizes(nets) -> dict[str, float]:
+    """Mean units and weights per network; for graphs also the share of their nodes that no
+    output depends on (which the engine leaves out)."""
+    from conevo.networks import GraphNets
+
+    if not isinstance(nets, GraphNets):
+        return {"units_per_network": float(nets.n_hidden + nets.n_outputs),
+                "weights_per_network": float(nets.w_in[0].size + nets.w_out[0].size)}
+    live = nets.live()
+    return {"units_per_network": float(nets.n_compute.mean()),
+            "weights_per_network": float(nets.in_start[:, -1].mean()),
+            "dead_unit_share": float(1 - live.n_compute.sum() / nets.n_compute.sum()),
+            "dead_weight_share": float(1 - live.in_start[:, -1].sum()
+                                       / nets.in_start[:, -1].sum())}

@@ -252,9 +252,17 @@ def dense_forward(w_in, w_ctx, b_hid, w_out, b_out, slope, x, hidden, out, pre):
         out.reshape((1,) + out.shape), pre.reshape((1,) + pre.shape))
 
 
-#: Team-major arrays are padded to a multiple of this many members (one AVX2 register of
-#: float64, the vector width LLVM picks on x86-64 by default).
-LANES = 4
+def _register_width() -> int:
+    """float64 values in one SIMD register of this CPU, as Numba compiles for it: 8 with
+    AVX-512, else 4 (AVX2). Padding to it costs nothing in results (a padding lane computes
+    garbage nothing reads) and keeps every SIMD loop free of a scalar remainder."""
+    from llvmlite import binding
+
+    return 8 if binding.get_host_cpu_features().get("avx512f") else 4
+
+
+#: Team-major arrays, and a dense network's units, are padded to a multiple of this many.
+LANES = _register_width()
 
 
 @numba.njit(cache=True)
@@ -266,41 +274,64 @@ def lanes_for(n: int) -> int:
 @numba.njit(cache=True, error_model="numpy")
 def dense_forward_members(nets, rows, n, due, xt, stable, out, work):
     """One step of the batch networks ``rows[m]`` of the team members ``m < n`` marked in
-    ``due`` (no context), member by member, each then marked ``stable`` (a dense network has
-    no state: its outputs are a fixed point of its inputs). ``nets`` holds the batch's
-    arrays ``w_in``, ``b_hid``, ``w_out``, ``b_out`` and its ``slope``.
+    ``due`` (no context), each then marked ``stable`` (a dense network has no state: its
+    outputs are a fixed point of its inputs). ``nets`` holds the batch's arrays ``w_in``,
+    ``b_hid``, ``w_out``, ``b_out`` and its ``slope``.
 
     Reads the inputs ``xt[:, m]`` and writes ``out[:, m]`` with the operations of
     :func:`dense_forward_numpy` (the NumPy reference's) in the same order, so the two give
     the same bits; an input that is zero is skipped (adding +0.0 changes no sum), which
-    makes sparse sensor vectors cheap. ``work [1, H]`` is scratch: the hidden units,
-    contiguous so that a neuron layer is one SIMD loop. It calls no compiled function that
-    LLVM does not inline, which lets LLVM prune every reference count of its arrays
-    (docs/performance.md).
+    makes sparse sensor vectors cheap. Each layer's units run for all due members in one
+    flat loop (``work [2, >= M * max(H, 3)]`` holds them, one member after the other): a
+    member's ten units alone would wait on the latency of a logistic unit (a chain of about
+    thirty dependent operations) and leave a remainder to run one by one, where the units
+    of several members fill whole SIMD registers, independent of each other. It calls no
+    compiled function that LLVM does not inline, which lets LLVM prune every reference
+    count of its arrays (docs/performance.md).
     """
     w_in, b_hid, w_out, b_out, slope = nets.w_in, nets.b_hid, nets.w_out, nets.b_out, nets.slope
     n_in = w_in.shape[1]
     n_hid = w_in.shape[2]
     n_out = w_out.shape[2]
+    # row 0 of ``work``: the hidden units of every due member, one after the other; row 1
+    # their outputs, the same way
+    count = 0
     for m in range(n):
         if not due[m]:
             continue
         net = rows[m]
+        base = count * n_hid
         for j in range(n_hid):
-            work[0, j] = b_hid[net, j]
+            work[0, base + j] = b_hid[net, j]
         for i in range(n_in):
             xi = xt[i, m]
             if xi != 0.0:
                 for j in range(n_hid):
-                    work[0, j] += xi * w_in[net, i, j]
-        for j in range(n_hid):
-            work[0, j] = sigmoid(work[0, j], slope)
-        for k in range(n_out):  # the sum in a register: ``out`` may alias for all LLVM knows
+                    work[0, base + j] += xi * w_in[net, i, j]
+        count += 1
+    for u in range(count * n_hid):
+        work[0, u] = sigmoid(work[0, u], slope)
+    r = 0
+    for m in range(n):
+        if not due[m]:
+            continue
+        net = rows[m]
+        for k in range(n_out):
             z = b_out[net, k]
             for j in range(n_hid):
-                z += work[0, j] * w_out[net, j, k]
-            out[k, m] = sigmoid(z, slope)
+                z += work[0, r * n_hid + j] * w_out[net, j, k]
+            work[1, r * n_out + k] = z
+        r += 1
+    for u in range(count * n_out):
+        work[1, u] = sigmoid(work[1, u], slope)
+    r = 0
+    for m in range(n):
+        if not due[m]:
+            continue
+        for k in range(n_out):
+            out[k, m] = work[1, r * n_out + k]
         stable[m] = True
+        r += 1
 
 
 def dense_forward_numpy(nets: DenseNets, x: np.ndarray, hidden: np.ndarray) -> np.ndarray:

@@ -177,6 +177,19 @@ class GraphNets:
                    np.concatenate([padded(b.in_w, l_max) for b in batches]),
                    max(b.n_slots for b in batches), first.slope)
 
+    def live(self) -> GraphNets:
+        """The batch without the nodes no output depends on.
+
+        A node that reaches no output cannot change an output: leaving it out, with its
+        links, changes no output and no remaining node's value (no remaining node reads it,
+        and the others keep their order), so every result is the same bit for bit.
+        """
+        order, n_compute, in_start, in_src, in_w = live_layout(
+            self.order, self.n_compute, self.in_start, self.in_src, self.in_w, self.n_inputs,
+            self.n_outputs, self.n_slots)
+        return GraphNets(self.n_inputs, self.n_outputs, order, n_compute, in_start, in_src,
+                         in_w, self.n_slots, self.slope)
+
     def take(self, index: np.ndarray | list[int]) -> GraphNets:
         """The sub-batch of the graphs at ``index``."""
         index = np.asarray(index, dtype=np.int64)
@@ -283,6 +296,62 @@ def graph_forward(order, n_compute, in_start, in_src, in_w, slope, act):
                       in_start.reshape((1,) + in_start.shape),
                       in_src.reshape((1,) + in_src.shape), in_w.reshape((1,) + in_w.shape),
                       slope, 0, act.reshape((1,) + act.shape), 0)
+
+
+@numba.njit(cache=True)
+def live_layout(order, n_compute, in_start, in_src, in_w, n_inputs, n_outputs, n_slots):
+    """The arrays of :meth:`GraphNets.live`: each graph's nodes that some output depends on
+    (found from the outputs back along the links), in their evaluation order, with their
+    links in stored order."""
+    n, width = order.shape
+    out_order = np.zeros_like(order)
+    out_count = np.zeros_like(n_compute)
+    out_start = np.zeros_like(in_start)
+    out_src = np.zeros_like(in_src)
+    out_w = np.zeros_like(in_w)
+    first_compute = n_inputs + 1
+    pos = np.full(n_slots, -1, np.int64)
+    live = np.zeros(n_slots, np.bool_)
+    stack = np.zeros(n_slots, np.int64)
+    for g in range(n):
+        nc = n_compute[g]
+        pos[:] = -1
+        live[:] = False
+        for c in range(nc):
+            pos[order[g, c]] = c
+        top = 0
+        for node in range(first_compute, first_compute + n_outputs):
+            live[node] = True
+            stack[top] = node
+            top += 1
+        while top > 0:
+            top -= 1
+            c = pos[stack[top]]
+            if c < 0:
+                continue
+            for link in range(in_start[g, c], in_start[g, c + 1]):
+                src = in_src[g, link]
+                if src >= first_compute and not live[src]:
+                    live[src] = True
+                    stack[top] = src
+                    top += 1
+        kept = 0
+        links = 0
+        for c in range(nc):
+            node = order[g, c]
+            if not live[node]:
+                continue
+            out_order[g, kept] = node
+            out_start[g, kept] = links
+            for link in range(in_start[g, c], in_start[g, c + 1]):
+                src = in_src[g, link]
+                out_src[g, links] = src
+                out_w[g, links] = in_w[g, link]
+                links += 1
+            kept += 1
+        out_count[g] = kept
+        out_start[g, kept:] = links
+    return out_order, out_count, out_start, out_src, out_w
 
 
 #: A homogeneous team runs its graph for all members at once (lanes) when at least this

@@ -168,11 +168,12 @@ def _value(d2, d_min2):
 def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, buf, near):
     """Inputs of every robot from the state at t (decisions C1-C7), into ``xt [I, M]``.
 
-    ``demand [3]`` is this step's row of the demand table; ``buf [3, M]`` (x, y, squared
-    distance per lane) and ``near [R, 4]`` are scratch. The distances from one object to
-    every robot are computed in one pass over the lanes (scalar at 12 lanes: LLVM's overlap
-    check wants ``buf``'s rows further apart, docs/performance.md); only the few objects
-    within sensor range are then looked at one by one.
+    ``demand [3]`` is this step's row of the demand table; ``buf [3 + R, M]`` (x, y, squared
+    distance per lane, then the squared distances between robots) and ``near [R, 4]`` are
+    scratch. The distances from one object to every robot are computed in one pass over the
+    lanes; only the few objects within sensor range are then looked at one by one. The
+    distances between robots stay in ``buf`` (row ``3 + j``, lane m: from robot m to robot
+    j), where :func:`mark_collisions` finds the robots too far apart to touch.
     """
     xt[:, :] = 0.0
     for m in range(n):
@@ -197,13 +198,13 @@ def sense(task, n, rpos, bpos, btype, holding, connected, demand, prev_out, xt, 
         ox = buf[0, j]
         oy = buf[1, j]
         for m in range(xt.shape[1]):
-            buf[2, m] = _dist2(task.torus, buf[0, m], buf[1, m], ox, oy)
+            buf[3 + j, m] = _dist2(task.torus, buf[0, m], buf[1, m], ox, oy)
         for m in range(n):
-            if buf[2, m] <= task.range2 and m != j:
+            if buf[3 + j, m] <= task.range2 and m != j:
                 dx, dy = _delta(task.torus, buf[0, m], buf[1, m], ox, oy)
                 q = _quadrant(dx, dy)
-                if buf[2, m] < near[m, q]:
-                    near[m, q] = buf[2, m]
+                if buf[3 + j, m] < near[m, q]:
+                    near[m, q] = buf[3 + j, m]
     for m in range(n):
         if task.wall_sensing:
             walls = (1.0 - buf[1, m], buf[1, m], 1.0 - buf[0, m], buf[0, m])  # N, S, E, W
@@ -408,18 +409,22 @@ def clamp_to_walls(task, n, rpos, bpos, holding, step):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def mark_collisions(task, n, rpos, holding, step, blocked_b, blocked_r):
+def mark_collisions(task, n, rpos, holding, step, blocked_b, blocked_r, buf):
     """Mark in ``blocked_r`` each robot whose new disc would overlap another's old or new
     one, and in ``blocked_b`` the blocks they hold: they stay, with their groups (decisions
-    B6; :func:`move`); robots that already overlap may move apart."""
+    B6; :func:`move`); robots that already overlap may move apart. ``buf`` holds the
+    squared distances between the robots as :func:`sense` found them this step (no robot
+    has moved since)."""
     r = task.robot_r
     limit = 4 * r * r
-    # robots further apart than ``reach`` on either axis cannot touch after this step:
-    # skip them (the margin is far above rounding error, so no decision changes)
+    # robots further apart than ``reach`` cannot touch after this step, each having moved at
+    # most ``longest``: skip them (the margin is far above rounding error, so no decision
+    # changes)
     longest = 0.0
     for i in range(n):
         longest = max(longest, abs(step[i, 0]) + abs(step[i, 1]))
     reach = 2 * r + 2 * longest + 1e-9
+    reach2 = reach * reach
     for i in range(n):
         b = holding[i]
         if b >= 0:
@@ -429,11 +434,9 @@ def mark_collisions(task, n, rpos, holding, step, blocked_b, blocked_r):
         ny = rpos[i, 1] + step[i, 1]
         clash = False
         for j in range(n):
-            if j == i or (holding[i] >= 0 and holding[i] == holding[j]):
+            if buf[3 + j, i] > reach2 or j == i or (holding[i] >= 0 and holding[i] == holding[j]):
                 continue
             dx, dy = _delta(task.torus, rpos[i, 0], rpos[i, 1], rpos[j, 0], rpos[j, 1])
-            if abs(dx) > reach or abs(dy) > reach:
-                continue
             bound2 = min(limit, dx * dx + dy * dy)
             if _dist2(task.torus, nx, ny, rpos[j, 0], rpos[j, 1]) < bound2 or _dist2(
                     task.torus, nx, ny, rpos[j, 0] + step[j, 0],
@@ -650,7 +653,7 @@ def lifetime(task, env, nets, rows, n, start, mind, logs):
     moved = np.zeros(r_slots, np.bool_)
     own = np.zeros((r_slots, 2))
     # scratch
-    buf = np.zeros((3, lanes))
+    buf = np.zeros((3 + r_slots, lanes))
     near = np.zeros((r_slots, 4))
     gripping = np.zeros(r_slots, np.bool_)
     step = np.zeros((r_slots, 2))
@@ -674,7 +677,7 @@ def lifetime(task, env, nets, rows, n, start, mind, logs):
         if not task.torus:
             clamp_to_walls(task, n, rpos, bpos, holding, step)
         if task.collisions:
-            mark_collisions(task, n, rpos, holding, step, blocked_b, blocked_r)
+            mark_collisions(task, n, rpos, holding, step, blocked_b, blocked_r, buf)
         moving = move(task, n, rpos, bpos, holding, step, count, blocked_b, blocked_r)
         _pushers(n, step, moved)
         done = False
@@ -766,8 +769,10 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
         if nets.has_context:
             raise ValueError("the task runs dense networks without a context layer")
         batch = DenseBatch(nets.w_in, nets.b_hid, nets.w_out, nets.b_out, float(nets.slope))
-        work = (1, nets.n_hidden)  # one robot's hidden units at a time
+        # every member's hidden units in one row, their outputs in another
+        work = (2, lanes_for(trials.slots) * max(nets.n_hidden, nets.n_outputs))
     else:
+        nets = nets.live()  # the nodes no output depends on left out: the same outputs
         batch = Graph(nets.order, nets.n_compute, nets.in_start, nets.in_src, nets.in_w,
                       float(nets.slope), int(nets.n_inputs))
         work = (nets.n_slots + 1, lanes_for(trials.slots))

@@ -388,7 +388,8 @@ class NetworkPolicy:
                 raise ValueError("the task runs dense networks without a context layer")
             self.gathered = self.nets.take(rows)
             self.hidden = np.zeros((rows.size, self.nets.n_hidden))
-        else:
+        else:  # nodes no output depends on are left out: they cannot change an action
+            self.nets = self.nets.live()
             self.rows = rows
             self.act = np.zeros((rows.size, self.nets.n_slots))
 

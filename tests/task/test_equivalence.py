@@ -77,18 +77,46 @@ def test_engines_agree_under_every_option_combination(combo, env_id):
     check_same(params, env, nets, crowded_trials(env, rng, lifetimes=2))
 
 
-@pytest.mark.parametrize("homogeneous", [False, True])
+def deep_graphs(rng, n, n_inputs, hidden=12):
+    """Graphs with chains of hidden nodes, links forward and back (recurrent) and nodes that
+    reach no output, so that the engine's leaving out of dead nodes matters."""
+    specs = []
+    first = n_inputs + 4
+    for _ in range(n):
+        ids = [first + k for k in range(hidden)]
+        links = {(int(s), int(rng.choice(ids))) for s in rng.choice(n_inputs + 1, 6)}
+        for a, b in zip(ids[:-1], ids[1:]):
+            links.add((a, b))                                  # a chain: many layers
+        links |= {(int(rng.choice(ids)), int(rng.choice(ids))) for _ in range(hidden)}
+        links |= {(int(rng.choice(ids[: hidden // 2])), n_inputs + 1 + k) for k in range(3)}
+        specs.append(GraphSpec(n_inputs, 3, tuple(
+            (s, t, float(rng.uniform(-2, 2))) for s, t in sorted(links))))
+    return GraphNets.from_specs(specs, slope=4.9)
+
+
+def test_deep_graphs_have_nodes_that_reach_no_output():
+    nets = deep_graphs(np.random.default_rng(3), 6, 22)
+    live = nets.live()
+    assert (live.n_compute < nets.n_compute).any()
+    assert (live.in_start[:, -1] < nets.in_start[:, -1]).any()
+
+
+@pytest.mark.parametrize("team", ["members", "clones", "champion"])
 @pytest.mark.parametrize("combo", ["literal", "readings"])
-def test_engines_agree_on_graph_networks(combo, homogeneous):
-    # heterogeneous teams run graph by graph; NEAT's homogeneous teams in SIMD lanes
+@pytest.mark.parametrize("graphs", [random_graphs, deep_graphs])
+def test_engines_agree_on_graph_networks(graphs, combo, team):
+    # graph by graph (NEAT's champion reading: robot 0 its own genome, the others the
+    # champion's copies); NEAT's clones in SIMD lanes
     params = TaskParams(iterations=300, **COMBOS[combo])
     env = get_environment(3)
     rng = np.random.default_rng(7)
-    nets = random_graphs(rng, 6, params.n_inputs)
+    nets = graphs(rng, 6, params.n_inputs)
     trials = crowded_trials(env, rng, nets=6)
-    if homogeneous:
-        team = np.where(trials.rows >= 0, (np.arange(trials.n_trials) % 6)[:, None], -1)
-        trials = Trials(team, trials.robots, trials.blocks, trials.keys)
+    if team != "members":
+        rows = np.where(trials.rows >= 0, (np.arange(trials.n_trials) % 6)[:, None], -1)
+        if team == "champion":
+            rows[:, 0] = (np.arange(trials.n_trials) + 1) % 6
+        trials = Trials(rows, trials.robots, trials.blocks, trials.keys)
     out = check_same(params, env, nets, trials)
     assert out.grips.sum() > 0
 
