@@ -10,9 +10,10 @@ have, is refused with a ``ValueError`` that says which keys were meant.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Collection, Mapping
 from typing import Any
+
+from conevo.validation import closest
 
 
 def split_sections(overrides: Mapping[str, Any],
@@ -53,7 +54,7 @@ def _meant(key: str, sections: Mapping[str, Collection[str]]) -> str:
     if len(qualified) <= 12:
         return f" (options: {', '.join(qualified)})" if qualified else " (no options)"
     names = {q: q.rpartition(".")[2] for q in qualified}
-    close = difflib.get_close_matches(key.rpartition(".")[2], set(names.values()), n=3)
+    close = closest(key.rpartition(".")[2], set(names.values()))
     meant = [q for q in qualified if names[q] in close]
     if meant:
         return f": did you mean {' or '.join(meant)}?"

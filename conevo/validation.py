@@ -9,8 +9,9 @@ sets with ``--set``). Booleans are never numbers here, although Python counts th
 
 from __future__ import annotations
 
+import difflib
 import math
-from collections.abc import Collection
+from collections.abc import Collection, Iterable
 from typing import Any, NoReturn
 
 import numpy as np
@@ -80,3 +81,16 @@ def check_int_option(name: str, value: Any, minimum: int = 1) -> None:
     named as the command line spells it."""
     if not is_int(value) or value < minimum:
         raise ValueError(f"--{name} must be an integer >= {minimum}, got {value!r}")
+
+
+def closest(word: str, choices: Iterable[str]) -> list[str]:
+    """The choices closest to a misspelt ``word`` (at most three, best first): what a "did
+    you mean" names."""
+    return difflib.get_close_matches(word, list(choices), n=3, cutoff=0.6)
+
+
+def did_you_mean(word: str, choices: Iterable[str]) -> str:
+    """``" (did you mean X?)"`` for the choice closest to ``word``, or ``""`` when none is
+    close: the end of an error message about a misspelt name."""
+    found = closest(word, choices)
+    return f" (did you mean {' or '.join(found[:2])}?)" if found else ""

@@ -6,7 +6,10 @@ A profile has four sections: ``run`` (the protocol), ``task`` (any
 ``neat`` (any :class:`~conevo.algorithms.neat.NEATConfig` field). ``--set key=value`` changes
 one key in the grammar of :mod:`conevo.overrides`: ``task.walls`` names its section, a bare
 ``walls`` is taken for the one section with such a key (:func:`profile_keys`). Unknown keys,
-wrong types and impossible values raise ``ValueError`` naming the key.
+wrong types and impossible values raise ``ValueError`` naming the key. ``model =
+"preferred"`` (the shipped ``first``, ``quick`` and ``paper`` profiles) is resolved to
+:data:`~conevo.task.params.PREFERRED_MODEL` as a profile is loaded or changed, so that every
+stored record names the reading itself (:func:`concrete_model`).
 """
 
 from __future__ import annotations
@@ -29,8 +32,8 @@ else:  # pragma: no cover
 from conevo.overrides import locate, split_sections
 from conevo.storage import read_text
 from conevo.task.options import TASK_KEYS, task_params
-from conevo.task.params import TaskParams
-from conevo.validation import check_int
+from conevo.task.params import PREFERRED, TaskParams, model_name
+from conevo.validation import check_int, did_you_mean
 
 SECTIONS = ("run", "task", "cone2", "neat")
 METHODS = ("cone2", "neat")
@@ -67,7 +70,8 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
     else:
         path = Path(name_or_path)
         if not path.suffix == ".toml" or not path.exists():
-            raise ValueError(f"unknown profile {name_or_path!r}: choose one of "
+            raise ValueError(f"unknown profile {name_or_path!r}"
+                             f"{did_you_mean(name_or_path, profile_names())}: choose one of "
                              f"{', '.join(profile_names())} or give a .toml file")
         text, source = read_text(path), str(path)
     try:
@@ -83,7 +87,16 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
                              f"got {data[section]!r}")
     profile = {s: dict(data.get(s, {})) for s in SECTIONS}
     profile["name"] = source
+    concrete_model(profile["task"])
     return profile
+
+
+def concrete_model(task: dict[str, Any]) -> dict[str, Any]:
+    """``task`` (a profile's or a reading's task options) with ``model = "preferred"``
+    replaced, in place, by the reading it stands for today."""
+    if task.get("model") == PREFERRED:
+        task["model"] = model_name(PREFERRED)
+    return task
 
 
 def profile_keys() -> dict[str, frozenset[str]]:
@@ -100,6 +113,7 @@ def apply_overrides(profile: dict[str, Any], overrides: dict[str, Any]) -> dict[
     out = copy.deepcopy(profile)
     for section, values in split_sections(overrides, profile_keys()).items():
         out[section].update(values)
+    concrete_model(out["task"])
     return out
 
 
@@ -159,7 +173,8 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     from conevo.task.environments import get_environment
 
     if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}: choose {' or '.join(METHODS)}")
+        raise ValueError(f"unknown method {method!r}{did_you_mean(str(method), METHODS)}: "
+                         f"choose {' or '.join(METHODS)}")
     get_environment(env)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
@@ -182,3 +197,31 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
                                             algorithm=dict(profile[other]))).config()
     check_run_fits(cfg, make_method(cfg).config())  # config() validates the section
     return cfg
+
+
+def profile_values(name_or_path: str = "quick") -> dict[str, dict[str, Any]]:
+    """Every key ``--set`` takes in the experiment commands, by section, at its value under
+    the profile ``name_or_path`` (its own value, else the package default; the task's under
+    the profile's reading): what ``conevo options`` lists. A key the method refuses in a
+    profile (``neat.slope``: ``task.sigmoid_slope`` sets it) is left out."""
+    from conevo.experiments.methods import make_method
+
+    profile = load_profile(name_or_path)
+    keys = profile_keys()
+    cfg = resolve(profile, METHODS[0], 1, 0)
+    values: dict[str, dict[str, Any]] = {"run": {k: getattr(cfg, k) for k in sorted(RUN_KEYS)},
+                                         "task": cfg.task.to_dict()}
+    for method in METHODS:
+        joined = make_method(dataclasses.replace(cfg, method=method,
+                                                 algorithm=dict(profile[method])))
+        config = dataclasses.asdict(joined.config())
+        found = {**config, **config.pop("breeding", {}), **joined.join_options()}
+        values[method] = {}
+        for key in sorted(keys[method] & set(found)):
+            try:
+                make_method(dataclasses.replace(joined.cfg, algorithm={
+                    **joined.cfg.algorithm, key: found[key]})).config()
+            except ValueError:
+                continue
+            values[method][key] = found[key]
+    return values

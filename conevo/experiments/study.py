@@ -28,7 +28,7 @@ from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.run import finished_result
 from conevo.storage import atomic_write, is_sealed, output_folder, output_path, read_csv
 from conevo.task.environments import ENVIRONMENTS
-from conevo.validation import check_int_option
+from conevo.validation import check_int_option, did_you_mean
 
 RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
                   "co_hold_steps", "cooperative_fitness", "team_size", "populations",
@@ -91,7 +91,8 @@ class Study:
             raise ValueError("a study needs at least one environment and one method")
         for m in methods:
             if m not in METHODS:
-                raise ValueError(f"unknown method {m!r}: choose from {', '.join(METHODS)}")
+                raise ValueError(f"unknown method {m!r}{did_you_mean(m, METHODS)}: choose "
+                                 f"from {', '.join(METHODS)}")
         for env in envs:
             resolve(profile, methods[0], env, 0)  # validates the profile for every cell
         for m in methods:
@@ -242,8 +243,9 @@ def grid_options(grid: Any) -> dict[str, Any]:
 
 def default_runs(profile: str) -> int:
     """Runs per environment and method when none are given: the paper's 20 for ``paper``,
-    5 for ``quick``, 2 for any other profile."""
-    return {"paper": 20, "quick": 5}.get(profile, 2)
+    5 for ``quick``, 4 for ``first`` (enough for a test against the random floor), 2 for any
+    other profile."""
+    return {"paper": 20, "quick": 5, "first": 4}.get(profile, 2)
 
 
 def read_results(path: str | Path) -> list[dict[str, Any]]:

@@ -28,11 +28,12 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from conevo.experiments.config import METHODS
+from conevo.experiments.config import METHODS, concrete_model
 from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.study import Study, grid, grid_options
 from conevo.storage import output_folder, output_path, read_text
 from conevo.task.params import MODELS, TaskParams
+from conevo.validation import did_you_mean
 
 #: Each option of the readings issue, at the value the sweep turns it on with.
 OPTIONS: dict[str, Any] = {
@@ -94,7 +95,7 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
         if lone:
             raise ValueError(f"readings file {path}: {lone[0]} must be a table "
                              f"([{lone[0]}]) of task options")
-        readings = {name: dict(options) for name, options in data.items()}
+        readings = {name: concrete_model(dict(options)) for name, options in data.items()}
     elif spec == "standard":
         readings = standard_readings()
     else:
@@ -102,8 +103,9 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
         readings = {}
         for name in (n.strip() for n in spec.split(",") if n.strip()):
             if name not in known:
-                raise ValueError(f"unknown reading {name!r}: give a .toml file, 'standard', "
-                                 f"or names from {', '.join(sorted(known))}")
+                raise ValueError(f"unknown reading {name!r}"
+                                 f"{did_you_mean(name, ['standard', *known])}: give a .toml "
+                                 f"file, 'standard', or names from {', '.join(sorted(known))}")
             readings[name] = known[name]
     if not readings:
         raise ValueError("no readings given")

@@ -7,7 +7,7 @@ on construction (an unknown option or an impossible value raises ``ValueError`` 
 
 Named *model readings* (``MODELS``) are sets of options: ``literal`` is the defaults,
 ``plausible`` and ``cooperative`` the supported departures of ``docs/model.md`` (Model
-readings).
+readings). ``preferred`` names the project's recommended one (``PREFERRED_MODEL``).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from conevo.networks import DenseLayout
-from conevo.validation import check_bool, is_finite, is_int, is_real, require
+from conevo.validation import check_bool, did_you_mean, is_finite, is_int, is_real, require
 
 CHOICES: dict[str, tuple[str, ...]] = {
     "build_mode": ("sequential", "two_ended"),
@@ -184,8 +184,7 @@ class TaskParams:
     @classmethod
     def from_model(cls, model: str = "literal", **options: Any) -> TaskParams:
         """The options of a named model reading, then ``options`` on top."""
-        if model not in MODELS:
-            raise ValueError(f"unknown model {model!r}: choose one of {', '.join(MODELS)}")
+        model = model_name(model)
         return cls(model=model).replace(**{**MODELS[model], **options})
 
     def to_dict(self) -> dict[str, Any]:
@@ -233,3 +232,28 @@ MODELS: dict[str, dict[str, Any]] = {
                     "output_bias": True, "structure_visible": True, "group_motion": "sum",
                     "zone_sensor": "binary", "holding_input": True},
 }
+
+#: The reading the shipped ``first``, ``quick`` and ``paper`` profiles start from (their
+#: ``model = "preferred"``): the project's recommended reading, named in this one place so that
+#: a better preset replaces it with one edit. What is stored (``config.json``, ``study.json``)
+#: records the reading's own name, never the alias, so a switch changes no stored result.
+PREFERRED_MODEL = "cooperative"
+#: The alias of :data:`PREFERRED_MODEL` in profiles, ``--set task.model=`` and ``--model``.
+PREFERRED = "preferred"
+
+
+def model_names() -> str:
+    """The readings as a user may name them: ``"literal, plausible, cooperative, preferred
+    (= cooperative)"``."""
+    return f"{', '.join(MODELS)}, {PREFERRED} (= {PREFERRED_MODEL})"
+
+
+def model_name(name: Any) -> str:
+    """The reading ``name`` asks for (``preferred`` resolved to :data:`PREFERRED_MODEL`);
+    ``ValueError`` naming the readings, and the closest one, for any other name."""
+    if name == PREFERRED:
+        return PREFERRED_MODEL
+    if not isinstance(name, str) or name not in MODELS:
+        hint = did_you_mean(name, [*MODELS, PREFERRED]) if isinstance(name, str) else ""
+        raise ValueError(f"unknown model {name!r}{hint}: choose one of {model_names()}")
+    return name

@@ -1,0 +1,60 @@
+"""The shipped profiles: ``first``, ``quick`` and ``paper`` start from the preferred reading,
+named once (``PREFERRED_MODEL``) and stored by its own name; ``smoke`` stays literal; the
+committed studies resume with nothing to redo."""
+
+from pathlib import Path
+
+import pytest
+
+from conevo.experiments.config import (
+    apply_overrides,
+    load_profile,
+    profile_names,
+    resolve,
+)
+from conevo.experiments.study import Study, default_runs
+from conevo.task.params import MODELS, PREFERRED, PREFERRED_MODEL, TaskParams
+
+BUDGET = Path(__file__).resolve().parents[2] / "docs" / "results" / "budget"
+
+
+def test_the_shipped_profiles_and_their_readings():
+    assert profile_names() == ["first", "paper", "quick", "smoke"]
+    assert PREFERRED_MODEL in MODELS
+    for name in ("first", "quick", "paper"):
+        profile = load_profile(name)
+        assert profile["task"]["model"] == PREFERRED_MODEL, name   # never the alias
+        assert resolve(profile, "neat", 1, 0).task == TaskParams.from_model(
+            PREFERRED_MODEL, iterations=profile["task"]["iterations"])
+    assert load_profile("smoke")["task"]["model"] == "literal"
+    assert default_runs("first") == 4 and default_runs("quick") == 5
+
+
+def test_the_alias_is_resolved_wherever_a_reading_is_named(tmp_path):
+    assert TaskParams.from_model(PREFERRED) == TaskParams.from_model(PREFERRED_MODEL)
+    assert TaskParams.from_model(PREFERRED).model == PREFERRED_MODEL
+    changed = apply_overrides(load_profile("smoke"), {"task.model": PREFERRED})
+    assert changed["task"]["model"] == PREFERRED_MODEL
+    literal = apply_overrides(load_profile("quick"), {"model": "literal"})
+    assert literal["task"]["model"] == "literal"
+    own = tmp_path / "own.toml"
+    own.write_text((Path(__file__).resolve().parents[2] / "conevo" / "experiments" /
+                    "profiles" / "first.toml").read_text())
+    assert load_profile(str(own))["task"]["model"] == PREFERRED_MODEL
+    with pytest.raises(ValueError, match="did you mean preferred"):
+        TaskParams.from_model("preferd")
+
+
+@pytest.mark.parametrize("rung, profile, runs", [("x1", "quick", 3), ("paper", "paper", 2)])
+def test_a_committed_study_resumes_with_nothing_to_redo(rung, profile, runs):
+    """The command that made the study, given again with --resume, is the stored study (the
+    profile's new default reading is the one it ran with), and every run is finished."""
+    folder = BUDGET / rung
+    stored = Study.stored(folder)
+    assert len(stored.finished()) == len(stored.specs)
+    for overrides in ({"task.model": "cooperative"}, {}):
+        again = Study.from_options(folder, True, profile, [1, 6], None, runs, None, overrides)
+        assert again.options() == stored.options()
+    literal = Study.from_options(folder, True, profile, [1, 6], None, runs, None,
+                                 {"task.model": "literal"})
+    assert literal.options()["task.model"] == "literal" != stored.options()["task.model"]
