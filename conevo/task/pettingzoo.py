@@ -5,9 +5,12 @@ task); :func:`env` the AEC form through PettingZoo's conversion, with the usual 
 (out-of-bounds actions clipped with a warning, call order enforced); :func:`raw_env` the
 unwrapped AEC form. Each takes the keyword options of :class:`CollectiveConstructionEnv`.
 
-Observations are the controller inputs of :attr:`TaskParams.input_names` (``Box(0, 1)``);
-actions are the three motor outputs in [0, 1] (the highest one is executed, decisions D2). A
-robot missing from the action dict stands still: it neither moves nor grips that step. A
+Observations are the controller inputs of :attr:`TaskParams.input_names` (``Box(0, 1)``,
+named by the environment's ``observation_names``); its ``state()`` is the whole arena as one
+vector, for a centralised critic (named by ``state_names``). Actions are the three motor
+outputs in [0, 1] (the highest one is executed, decisions D2); anything else raises
+``ValueError``. A robot missing from the action dict stands still: it neither moves nor
+grips that step. A
 step's reward for a robot is what its fitness gained in that step: the time-decayed share of
 each block it helped connect plus any delivery credit, over R_max, so a lifetime's rewards add
 up to the robot's selection fitness. Episodes end (terminated) when the schema is complete and
@@ -17,6 +20,7 @@ world; frames are drawn as the replay GIFs are (:mod:`conevo.task.animation`).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -26,7 +30,7 @@ from pettingzoo.utils import parallel_to_aec, wrappers
 
 from conevo.task.animation import ArenaPainter, ArenaState
 from conevo.task.environments import get_environment
-from conevo.task.params import MODELS, TaskParams
+from conevo.task.params import TaskParams, model_names
 from conevo.task.reference import World
 from conevo.task.scenario import draw_scenarios
 
@@ -60,7 +64,7 @@ class CollectiveConstructionEnv(ParallelEnv):
         elif isinstance(model, str):
             self.params = TaskParams.from_model(model)
         else:
-            raise ValueError(f"model must be a model name ({', '.join(MODELS)}) or a "
+            raise ValueError(f"model must be a model name ({model_names()}) or a "
                              f"TaskParams, got {model!r}")
         lifetime = self.params.iterations
         if max_cycles is None:
@@ -85,6 +89,15 @@ class CollectiveConstructionEnv(ParallelEnv):
         # every robot has the same spaces; the same objects are returned on every call
         self._observation_space = spaces.Box(0.0, 1.0, (self.params.n_inputs,), np.float64)
         self._action_space = spaces.Box(0.0, 1.0, (3,), np.float64)
+        self.state_names = state_names(len(self.possible_agents),
+                                       len(self.environment.block_types()))
+        self.state_space = spaces.Box(0.0, 1.0, (len(self.state_names),), np.float64)
+
+    @property
+    def observation_names(self) -> tuple[str, ...]:
+        """What each entry of a robot's observation is, in order (:attr:`TaskParams.input_names`:
+        the 22 sensors of decisions C1, then the reading's extra inputs)."""
+        return self.params.input_names
 
     def observation_space(self, agent: str) -> spaces.Box:
         return self._observation_space
@@ -109,6 +122,28 @@ class CollectiveConstructionEnv(ParallelEnv):
             self._show()
         return self._observations(), {a: {} for a in self.agents}
 
+    def state(self) -> np.ndarray:
+        """The whole arena as one vector in [0, 1] (``state_space``; each entry named by
+        ``state_names``), what a centralised critic is given: for each robot its position and
+        the type of the block it holds (one-hot, all zero when it holds none); for each block,
+        in the environment's order (A's, then B's, then C's), its position, its type (one-hot)
+        and whether it is connected (a connected block stays where it joined); the structure
+        built so far, ``schema[lo:hi]``, as ``lo`` and ``hi`` over the schema's length; and the
+        share of the lifetime gone, ``t / iterations``."""
+        if self.world is None:
+            raise ValueError("there is no state before reset()")
+        w = self.world
+        n_types = len(w.p.rewards)
+        held = np.zeros((w.R, n_types))
+        holds = w.holding[0] >= 0
+        held[holds, w.btype[w.holding[0][holds]]] = 1.0
+        robots = np.hstack([np.clip(w.rpos[0], 0.0, 1.0), held])
+        blocks = np.hstack([np.clip(w.bpos[0], 0.0, 1.0), np.eye(n_types)[w.btype],
+                            w.connected[0][:, None]])
+        length = len(self.environment.schema)
+        progress = [w.lo[0] / length, w.hi[0] / length, w.t / w.p.iterations]
+        return np.concatenate([robots.ravel(), blocks.ravel(), progress]).astype(np.float64)
+
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         """One iteration: every robot in ``actions`` acts, the others stand still.
 
@@ -117,6 +152,9 @@ class CollectiveConstructionEnv(ParallelEnv):
         """
         if not self.agents:
             raise ValueError("the episode is over (or never began): call reset() first")
+        if not isinstance(actions, Mapping):
+            raise ValueError(f"actions must be a dict of agent name -> action, got "
+                             f"{type(actions).__name__} {actions!r:.60}")
         w = self.world
         n = len(self.possible_agents)
         outputs = np.full((1, n, 3), 0.5)
@@ -188,15 +226,31 @@ class CollectiveConstructionEnv(ParallelEnv):
         return self._index[agent]
 
     def _motor_outputs(self, agent: str, action: Any) -> np.ndarray:
-        """The three motor outputs of ``action``, clipped to [0, 1]."""
-        out = np.asarray(action, dtype=np.float64)
-        if out.shape != (3,) or not np.isfinite(out).all():
-            raise ValueError(f"the action of {agent} must be 3 finite numbers, got {action!r}")
-        return np.clip(out, 0.0, 1.0)
+        """The three motor outputs of ``action``, clipped to [0, 1]: three finite real
+        numbers (integers or floats; not booleans, complex numbers, strings or objects)."""
+        try:
+            out = np.asarray(action)
+        except (TypeError, ValueError):  # ragged sequences
+            out = None
+        if out is None or out.dtype.kind not in "iuf" or out.shape != (3,) \
+                or not np.isfinite(out).all():
+            raise ValueError(f"the action of {agent} must be 3 finite numbers, got "
+                             f"{action!r:.60}")
+        return np.clip(out.astype(np.float64), 0.0, 1.0)
 
     def _observations(self) -> dict[str, np.ndarray]:
         x = np.clip(self.world.observe()[0], 0.0, 1.0)
         return {a: x[self._index[a]] for a in self.agents}
+
+
+def state_names(robots: int, blocks: int) -> tuple[str, ...]:
+    """The name of each entry of :meth:`CollectiveConstructionEnv.state`, in order."""
+    types = ("A", "B", "C")
+    names = [f"robot_{i}_{what}" for i in range(robots)
+             for what in ("x", "y", *(f"holds_{t}" for t in types))]
+    names += [f"block_{j}_{what}" for j in range(blocks)
+              for what in ("x", "y", *(f"is_{t}" for t in types), "connected")]
+    return (*names, "structure_lo", "structure_hi", "time")
 
 
 def parallel_env(**options: Any) -> CollectiveConstructionEnv:

@@ -13,12 +13,13 @@ from pettingzoo.test import (
     parallel_seed_test,
     render_test,
     seed_test,
+    state_test,
 )
 from PIL import Image
 
 from conevo.task import pettingzoo as module
 from conevo.task.animation import ARENA_PIXELS, FRAME_HEIGHT, MARGIN
-from conevo.task.params import TaskParams
+from conevo.task.params import MODELS, PREFERRED, TaskParams
 from conevo.task.pettingzoo import CollectiveConstructionEnv, env, parallel_env, raw_env
 from tests.task.frames import pixel
 
@@ -41,6 +42,41 @@ def test_seeds_make_episodes_repeat():
 
 def test_max_cycles():
     max_cycles_test(module)
+
+
+def test_state_passes_the_librarys_state_test():
+    state_test(env(env_id=3, n_robots=4, model=SHORT), parallel_env(env_id=3, n_robots=4,
+                                                                    model=SHORT), num_cycles=30)
+
+
+def test_the_state_is_the_arena_as_documented():
+    par = parallel_env(env_id=6, n_robots=3, model=TaskParams(iterations=40))
+    with pytest.raises(ValueError, match="reset"):
+        par.state()
+    par.reset(seed=3)
+    w = par.world
+    w.holding[0, 1] = 7                         # robot 1 holds block 7, a C block of env 6
+    w.connected[0, 2] = True
+    w.lo[0], w.hi[0], w.t = 0, 4, 10
+    state = dict(zip(par.state_names, par.state(), strict=True))
+    assert par.state().shape == par.state_space.shape == (3 * 5 + 10 * 6 + 3,)
+    assert (state["robot_2_x"], state["robot_2_y"]) == tuple(w.rpos[0, 2])
+    assert [state[f"robot_1_holds_{t}"] for t in "ABC"] == [0, 0, 1]
+    assert [state[f"robot_0_holds_{t}"] for t in "ABC"] == [0, 0, 0]
+    assert (state["block_9_x"], state["block_9_y"]) == tuple(w.bpos[0, 9])
+    assert [state[f"block_0_is_{t}"] for t in "ABC"] == [0, 1, 0]     # five B, then five C
+    assert [state[f"block_9_is_{t}"] for t in "ABC"] == [0, 0, 1]
+    assert state["block_2_connected"] == 1 and state["block_3_connected"] == 0
+    assert (state["structure_lo"], state["structure_hi"], state["time"]) == (0, 0.4, 0.25)
+
+
+def test_the_observations_are_named():
+    par = parallel_env(env_id=1, n_robots=2, model="cooperative")
+    obs, _ = par.reset(seed=0)
+    assert par.observation_names == par.params.input_names
+    assert len(par.observation_names) == obs["robot_0"].shape[0] == 27
+    assert par.observation_names[:4] == ("block_A_N", "block_A_S", "block_A_E", "block_A_W")
+    assert par.observation_names[-5:] == ("holding", "zone_N", "zone_S", "zone_E", "zone_W")
 
 
 def test_render_modes():
@@ -137,12 +173,24 @@ def test_bad_options_are_named(options, culprit):
     ({"robot_9": [0, 0, 1]}, "unknown agent 'robot_9'"),
     ({"robot_0": [0.5, 0.5]}, "action of robot_0"),
     ({"robot_1": [np.nan, 0.5, 0.5]}, "action of robot_1"),
+    ({"robot_0": [0.5 + 1j, 0.5, 0.5]}, "action of robot_0"),     # not its real part
+    ({"robot_0": np.array([1, 0, 0], complex)}, "action of robot_0"),
+    ({"robot_0": {"move": 1}}, "action of robot_0"),
+    ({"robot_0": object()}, "action of robot_0"),
+    ({"robot_0": None}, "action of robot_0"),
+    ({"robot_0": "abc"}, "action of robot_0"),
+    ({"robot_0": [True, False, True]}, "action of robot_0"),
+    ({"robot_0": [[1, 0], [0]]}, "action of robot_0"),
+    ([0.5, 0.5, 0.5], "actions must be a dict"),
+    (None, "actions must be a dict"),
+    ("robot_0", "actions must be a dict"),
 ])
 def test_bad_actions_are_named(actions, culprit):
     par = parallel_env(n_robots=2)
     par.reset(seed=0)
     with pytest.raises(ValueError, match=culprit):
         par.step(actions)
+    assert par.world.t == 0 and par.agents  # a refused step changes nothing
 
 
 def test_stepping_a_finished_episode_is_refused():
@@ -168,3 +216,10 @@ def test_the_examples_of_the_docs_run_and_draw_the_committed_frame(tmp_path, mon
     title_band = FRAME_HEIGHT - MARGIN - ARENA_PIXELS
     assert np.array_equal(drawn[title_band:], committed[title_band:]), \
         "docs/pettingzoo-frame.png is out of date: rerun the last example of docs/pettingzoo.md"
+
+
+def test_the_docs_name_every_preset():
+    text = (DOCS / "pettingzoo.md").read_text()
+    row = next(line for line in text.splitlines() if line.startswith("| `model` |"))
+    missing = [name for name in (*MODELS, PREFERRED) if f"`{name}`" not in row]
+    assert not missing, f"docs/pettingzoo.md: the model option does not name {missing}"
