@@ -4,7 +4,9 @@
   CONE-2, NEAT and the homogeneous control, error bars +- one sample standard deviation over
   runs (decisions I2), with the random-team floor, the solo ceiling (1-robot joins only) and
   the scripted ceiling of each environment drawn as short reference lines across its group of
-  bars.
+  bars, each labelled with what it is: the floor and the scripted ceiling are measured, the solo
+  ceiling is computed from the rules (so a short lifetime can put the scripted ceiling below
+  the solo one, :func:`scripted_below_solo`).
 * :func:`curves_png`: per environment, the team fitness (normalised, lambda = 0) of the
   generation's best team over generations, mean +- sd over runs, both methods.
 * :func:`team_size_png`: per environment, the number of CONE-2 robots over generations,
@@ -38,10 +40,39 @@ def run_values(study: StudyResults, env: int) -> dict[str, list[float]]:
                         if r.homogeneous is not None]}
 
 
+def scripted_below_solo(study: StudyResults) -> list[int]:
+    """Environments whose scripted ceiling lies below their solo ceiling: the scripted team is
+    measured on finite lifetimes (it may not finish the schema in time), the solo ceiling is
+    computed from the rules, so a short lifetime can put the first below the second."""
+    below = []
+    for env in study.envs:
+        ceiling = study.ceilings.get(env, {})
+        scripted, solo = ceiling.get("team_fitness"), ceiling.get("solo_ceiling")
+        if scripted is not None and solo is not None and scripted < solo - 1e-9:
+            below.append(env)
+    return below
+
+
+def reference_labels(study: StudyResults) -> dict[str, str]:
+    """What each reference line of Figure 4 is, as its legend says: the floor and the scripted
+    ceiling are measured (on how many teams or lifetimes), the solo ceiling is computed."""
+    floor = next(iter(study.floors.values()), {})
+    ceiling = next(iter(study.ceilings.values()), {})
+    iterations = study.run_record.get("config", {}).get("task", {}).get("iterations")
+    lifetimes = ceiling.get("lifetimes")
+    length = f" of {iterations} iterations" if iterations else ""
+    over = f"{lifetimes} lifetimes{length}" if lifetimes else "its lifetimes"
+    return {"floor": f"random floor: mean of {floor.get('teams', 'the')} random teams",
+            "solo": "solo ceiling: computed from the rules (every 1-robot join made)",
+            "scripted": f"scripted ceiling: measured, a scripted team's mean over {over}"}
+
+
 def figure4_png(study: StudyResults) -> bytes:
-    """Figure 4: bars of mean team fitness per environment, +- 1 sd, floor and ceiling."""
+    """Figure 4: bars of mean team fitness per environment, +- 1 sd, floor and ceilings, each
+    reference line labelled with what it is (and a note where the measured scripted ceiling
+    lies below the computed solo ceiling)."""
     envs = study.envs
-    fig = Figure(figsize=(max(6.0, 1.0 * len(envs) + 2), 4.2), dpi=110)
+    fig = Figure(figsize=(max(6.0, 1.0 * len(envs) + 2), 4.6), dpi=110)
     ax = fig.add_subplot()
     width = 0.27
     x = np.arange(len(envs))
@@ -51,11 +82,11 @@ def figure4_png(study: StudyResults) -> bytes:
         sds = np.nan_to_num(np.array([s[1] for s in stats]))
         ax.bar(x + (k - 1) * width, np.nan_to_num(means), width, yerr=sds, capsize=2,
                color=COLORS[series], label=LABELS[series], error_kw={"lw": 0.8})
+    labels = reference_labels(study)
     for series, key, kind, color, style in (
-            (study.floors, "team_fitness", "random-team floor", "k", "-"),
-            (study.ceilings, "solo_ceiling", "solo ceiling (1-robot joins only)", "#9467bd",
-             ":"),
-            (study.ceilings, "team_fitness", "scripted ceiling", "g", "--")):
+            (study.floors, "team_fitness", labels["floor"], "k", "-"),
+            (study.ceilings, "solo_ceiling", labels["solo"], "#9467bd", ":"),
+            (study.ceilings, "team_fitness", labels["scripted"], "g", "--")):
         labelled = False
         for i, env in enumerate(envs):
             value = series.get(env, {}).get(key)
@@ -70,8 +101,14 @@ def figure4_png(study: StudyResults) -> bytes:
     ax.set_ylim(0, 1.1)
     ax.set_title("Mean team fitness of the fittest teams (error bars: +-1 sd over runs)",
                  fontsize=9)
-    ax.legend(fontsize=7, ncol=5, loc="upper center", bbox_to_anchor=(0.5, -0.14))
-    fig.tight_layout()
+    ax.legend(fontsize=7, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.14))
+    below = scripted_below_solo(study)
+    if below:
+        fig.text(0.5, 0.01, f"environment{'s' if len(below) > 1 else ''} "
+                 f"{', '.join(map(str, below))}: the scripted ceiling (measured on finite "
+                 "lifetimes, where the script did not always finish) lies below the solo "
+                 "ceiling (computed)", ha="center", fontsize=6.5)
+    fig.tight_layout(rect=(0, 0.03 if below else 0, 1, 1))
     return png_bytes(fig)
 
 

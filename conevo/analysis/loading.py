@@ -12,6 +12,7 @@ may be moved.
 from __future__ import annotations
 
 import math
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -70,6 +71,9 @@ class StudyResults:
     floors: dict[int, dict[str, Any]] = field(default_factory=dict)
     ceilings: dict[int, dict[str, Any]] = field(default_factory=dict)
     run_record: dict[str, Any] = field(default_factory=dict)  # a finished run's config.json
+    #: The commits the finished runs were computed at (their ``config.json``), each with its
+    #: number of runs; ``None`` counts runs started outside a git checkout.
+    run_commits: dict[str | None, int] = field(default_factory=dict)
 
     @property
     def envs(self) -> list[int]:
@@ -100,7 +104,9 @@ def load_study(folder: str | Path) -> StudyResults:
         raise FileNotFoundError(f"no such study folder: {folder}")
     study_path = folder / "study.json"
     if not study_path.exists():
-        raise ValueError(f"{folder} is not a study folder (no study.json)")
+        kind = (": it holds a report; give the study folder that conevo study or conevo "
+                "reproduce wrote" if (folder / "report.md").exists() else "")
+        raise ValueError(f"{folder} is not a study folder (no study.json){kind}")
     record = load_object(study_path, ("profile", "seed", "runs"))
     try:
         profile, seed = record["profile"], int(record["seed"])
@@ -124,10 +130,12 @@ def load_study(folder: str | Path) -> StudyResults:
     records = {r.folder.name: load_object(r.folder / "config.json", ("config",)) for r in runs}
     check_one_reading(records)
     run_record = records[runs[0].folder.name] if runs else {}
+    commits = Counter(record.get("git_commit") or None for record in records.values())
     return StudyResults(
         folder=folder, profile=profile, seed=seed, planned=sorted(planned), runs=runs,
         floors=_optional_controls(controls, "floor", envs),
-        ceilings=_optional_controls(controls, "ceiling", envs), run_record=run_record)
+        ceilings=_optional_controls(controls, "ceiling", envs), run_record=run_record,
+        run_commits=dict(commits.most_common()))
 
 
 def check_one_reading(records: dict[str, dict[str, Any]]) -> None:

@@ -35,10 +35,17 @@ from conevo.analysis.cooperation import (
     cooperation_status,
     fmt_share,
 )
-from conevo.analysis.figures import curves_png, figure4_png, run_values, team_size_png
+from conevo.analysis.figures import (
+    curves_png,
+    figure4_png,
+    reference_labels,
+    run_values,
+    scripted_below_solo,
+    team_size_png,
+)
 from conevo.analysis.heterogeneity import ALPHA as TEST_ALPHA
 from conevo.analysis.loading import METHOD_NAMES, METHODS, StudyResults, load_study
-from conevo.analysis.statistics import ALPHA, Comparison, welch
+from conevo.analysis.statistics import ALPHA, Comparison, mean_sd, p_greater, welch
 from conevo.analysis.tables import (
     DEFAULT_LABELLING,
     Labelling,
@@ -49,6 +56,7 @@ from conevo.analysis.tables import (
     table4_csv,
     table4_markdown,
 )
+from conevo.source import git_commit
 from conevo.storage import atomic_write, output_path
 
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
@@ -113,6 +121,66 @@ def stats_csv(comps: dict[tuple[int, str], Comparison]) -> str:
         writer.writerow([env, name, c.mean_a, c.mean_b, c.n_a, c.n_b, c.t, c.p_value,
                          c.cohens_d, c.ci_low, c.ci_high])
     return buf.getvalue()
+
+
+# --------------------------------------------------------------------------- the floor
+
+@dataclass(frozen=True)
+class FloorTest:
+    """Whether one method's runs in one environment beat the random teams: the first thing a
+    report says, since a method at the floor has learnt nothing to compare."""
+
+    env: int
+    method: str
+    runs: int
+    mean: float
+    sd: float
+    floor: float    # the random teams' mean (NaN where the control is missing)
+    p_value: float  # one-sided Welch t-test of the runs against the random teams
+
+    @property
+    def above(self) -> bool:
+        return bool(self.p_value < ALPHA)
+
+
+def floor_tests(study: StudyResults) -> list[FloorTest]:
+    """A :class:`FloorTest` per environment and method with finished runs."""
+    tests = []
+    for env in study.envs:
+        floor = study.floors.get(env, {}).get("team_fitness_per_team")
+        for method in study.methods:
+            values = run_values(study, env)[method]
+            if not values:
+                continue
+            mean, sd, n = mean_sd(values)
+            tests.append(FloorTest(env, method, n, mean, sd,
+                                   math.nan if floor is None else mean_sd(floor)[0],
+                                   math.nan if floor is None else p_greater(values, floor)))
+    return tests
+
+
+def floor_summary(tests: Sequence[FloorTest]) -> str:
+    """``"NEAT in environments 1, 6; CONE-2 in 6"``: where each method beat the floor."""
+    parts = []
+    for method in METHODS:
+        mine = [t for t in tests if t.method == method]
+        if mine:
+            above = [t.env for t in mine if t.above]
+            parts.append(f"{METHOD_NAMES[method]} in {len(above)} of {len(mine)} "
+                         f"environments{f' ({env_list(above)})' if above else ''}")
+    return "; ".join(parts) or "no finished run"
+
+
+def floor_section(tests: Sequence[FloorTest]) -> list[str]:
+    """The table of every method's fitness against the random floor."""
+    rows = [[t.env, METHOD_NAMES[t.method], t.runs, f"{fmt(t.mean)} ({fmt(t.sd)})",
+             fmt(t.floor), fmt_p(t.p_value), "yes" if t.above else "no"] for t in tests]
+    return ["## Above the random floor", "",
+            "Did evolution learn anything? Each method's runs (team fitness of each run's "
+            "fittest team) against the teams of random controllers: one-sided Welch t-test, "
+            f"above the floor when p < {ALPHA}. Above the floor: {floor_summary(tests)}.", "",
+            markdown_table(["env", "method", "runs", "team fitness (sd)", "random floor",
+                            "p", "above the floor"], rows)]
 
 
 # --------------------------------------------------------------------------- claims
@@ -397,6 +465,7 @@ class Report:
     files: list[Path]
     claims: list[Claim]
     notes: list[str]  # what could not be judged or shown (missing controls)
+    floors: list[FloorTest]
 
 
 def write_report(study_dir: str | Path, out_dir: str | Path,
@@ -411,8 +480,10 @@ def write_report(study_dir: str | Path, out_dir: str | Path,
     teams = table4(study, labelling)
     cells = cooperation_cells(study)
     claims = judge_claims(study, comps, teams, cells)
+    floors = floor_tests(study)
     files = {
-        "report.md": report_markdown(study, comps, teams, claims, cells, labelling).encode(),
+        "report.md": report_markdown(study, comps, teams, claims, cells, floors,
+                                     labelling).encode(),
         "figure4.png": figure4_png(study),
         "table4.csv": table4_csv(teams).encode(),
         "table4.md": table4_markdown(teams).encode(),
@@ -421,20 +492,17 @@ def write_report(study_dir: str | Path, out_dir: str | Path,
         "team_size.png": team_size_png(study),
     }
     return Report([atomic_write(out / name, files[name]) for name in OUTPUTS], claims,
-                  missing_controls(study))
+                  missing_controls(study), floors)
 
 
 def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison],
                     teams: Sequence[TeamComposition], claims: Sequence[Claim],
                     cells: dict[tuple[int, str], CooperationCell],
+                    floors: Sequence[FloorTest],
                     labelling: Labelling = DEFAULT_LABELLING) -> str:
     """The text of ``report.md``."""
-    commit = (study.run_record.get("git_commit") or "")[:10]
-    lines = [f"# Reproduction report: {study.folder.name}", "",
-             f"Written by conevo {__version__}{f' (commit {commit})' if commit else ''} from "
-             f"the study folder `{study.folder.name}` (study seed {study.seed}). Paper: "
-             "\"Behavioral Heterogeneity, Cooperation, and Collective Construction\" "
-             "(CONE-2 versus NEAT).", "", "## Verdicts", ""]
+    lines = [f"# Reproduction report: {study.folder.name}", "", provenance(study), "",
+             "## Verdicts", ""]
     lines.append(markdown_table(
         ["claim", "the paper says", "verdict", "why"],
         [[c.key, c.statement, f"**{c.verdict}**",
@@ -443,6 +511,7 @@ def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison
          for c in claims]))
     for note in missing_controls(study):
         lines += [f"**Missing controls.** {note}.", ""]
+    lines += floor_section(floors)
     lines += what_was_run(study)
     lines += cooperation_section(study, cells)
     lines += decision_rules(labelling)
@@ -458,14 +527,7 @@ def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison
     lines += [
         "## Figure 4", "",
         "![Figure 4](figure4.png)", "",
-        "Mean normalised team fitness (lambda = 0) of each run's fittest team, re-evaluated on "
-        "fresh lifetimes, over the runs of each environment; error bars are +-1 sample "
-        "standard deviation (not a confidence interval). Grey: the homogeneous control (one "
-        "controller of each CONE-2 run's fittest team, picked at random, cloned to that "
-        "team's size). Black line: the mean of random-controller teams (the floor); purple "
-        "dotted line: the solo ceiling (the fitness of the schema's 1-robot joins, seed "
-        "included: above it a team has cooperated); green dashed line: the scripted team "
-        "with privileged sensing (the ceiling).", "",
+        figure4_caption(study), "",
         "## Table IV: behavioural composition of the fittest teams", "",
         "The fittest team of a cell is that of the run with the highest final team fitness. "
         "Robots are labelled from the grips of its evaluation lifetimes (S < 0.5: specialist "
@@ -496,6 +558,40 @@ def report_markdown(study: StudyResults, comps: dict[tuple[int, str], Comparison
               "`stats.csv` (columns " + ", ".join(STATS_COLUMNS) + "), `curves.png`, "
               "`team_size.png`.", ""]
     return "\n".join(lines)
+
+
+def provenance(study: StudyResults) -> str:
+    """Which code wrote this report, and which computed the runs (they differ when a report
+    is written again later)."""
+    here = git_commit()
+    writer = f"conevo {__version__}" + (f" at commit {here[:10]}" if here else
+                                        " (not run from a git checkout)")
+    commits = ", ".join(f"{commit[:10] if commit else 'an unknown commit'} ({n} "
+                        f"run{'' if n == 1 else 's'})" for commit, n in study.run_commits.items())
+    return (f"This report was written by {writer} from the study folder `{study.folder.name}` "
+            f"(study seed {study.seed}), whose runs were computed at {commits or 'no commit'}. "
+            "Paper: G. Nitschke, \"Behavioral Heterogeneity, Cooperation, and Collective "
+            "Construction\" (CONE-2 versus NEAT).")
+
+
+def figure4_caption(study: StudyResults) -> str:
+    """What Figure 4 shows, every reference line named and how it was obtained."""
+    labels = reference_labels(study)
+    below = scripted_below_solo(study)
+    note = (f" Here the scripted ceiling lies below the solo ceiling in environment"
+            f"{'s' if len(below) > 1 else ''} {env_list(below)}: the scripted team did not "
+            "finish the schema within every one of its lifetimes, which the computed solo "
+            "ceiling does not depend on." if below else "")
+    return ("Mean normalised team fitness (lambda = 0) of each run's fittest team, re-evaluated "
+            "on fresh lifetimes, over the runs of each environment; error bars are +-1 sample "
+            "standard deviation (not a confidence interval). Grey: the homogeneous control (one "
+            "controller of each CONE-2 run's fittest team, picked at random, cloned to that "
+            f"team's size). Black line, the {labels['floor']} (the floor). Purple dotted line, "
+            f"the {labels['solo']}: the fitness of the schema's 1-robot joins, seed included; "
+            "above it a team has cooperated. Green dashed line, the "
+            f"{labels['scripted']} (privileged sensing). The scripted ceiling is a measurement "
+            "on lifetimes of finite length, the solo ceiling a computation, so the first can lie "
+            f"below the second where the lifetime is too short for the script.{note}")
 
 
 def what_was_run(study: StudyResults) -> list[str]:

@@ -12,22 +12,15 @@ seed, another machine).
 from __future__ import annotations
 
 import platform
-import subprocess
 from importlib import metadata
 from pathlib import Path
 
+from conevo.source import git_commit
+
+__all__ = ["STACK_PACKAGES", "cpu_model", "git_commit", "software_stack", "stack_changes"]
+
 #: The packages whose release can change a run's arithmetic.
 STACK_PACKAGES = ("numpy", "numba", "llvmlite")
-
-
-def git_commit() -> str | None:
-    """The commit of the source tree conevo runs from, if it is a git checkout."""
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                             cwd=Path(__file__).parent, timeout=5)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None if out.returncode == 0 else None
 
 
 def cpu_model() -> str:

@@ -115,7 +115,8 @@ def synthetic_study(root, cone2, neat, control, runs=5, envs=range(1, 11), coop=
     (root / "controls").mkdir()
     recorded = coop(1, "cone2") is not None
     for env in envs:
-        floor = {"team_fitness": 0.01}
+        floor = {"team_fitness": 0.01, "teams": 20,
+                 "team_fitness_per_team": [0.0] * 10 + [0.02] * 10}
         if recorded:
             floor["cooperative_joins_per_team"] = [0.0] * 19 + [0.5]
         save_json(root / "controls" / f"floor_env{env:02d}.json", floor)
@@ -218,6 +219,8 @@ def test_the_report_of_a_smoke_study(tmp_path):
     assert sorted(found) == [f"C{i}" for i in range(1, 6)]
     assert all(len(words) == 1 for words in found.values()), found
     assert "Profile `smoke`" in text and "model reading `literal`" in text
+    # its lifetimes of 60 iterations are too short for the script, and the report says so
+    assert "the scripted ceiling lies below the solo ceiling in environments 1-2" in text
 
 
 def test_a_damaged_input_writes_nothing(tmp_path):
@@ -282,3 +285,48 @@ def test_the_report_names_the_settings_of_a_fair_comparison(tmp_path):
     assert "every unit of both methods has slope 4.9; CONE-2's networks have hidden biases" in fair
     assert "CONE-2 elitism on" in fair
     assert "the best mean over 2 fresh lifetimes of each generation's best team" in fair
+
+
+def test_the_report_names_the_commit_that_wrote_it_and_those_of_the_runs(tmp_path):
+    from conevo import __version__
+    from conevo.source import git_commit
+
+    study = paper_like(tmp_path / "study")
+    config = study / "runs" / "env04-neat-run02" / "config.json"
+    save_json(config, {**json.loads(config.read_text()), "git_commit": "fedcba98765432"})
+    text = write_report(study, tmp_path / "report").files[0].read_text()
+    here = git_commit()
+    writer = f"at commit {here[:10]}" if here else "(not run from a git checkout)"
+    assert f"This report was written by conevo {__version__} {writer}" in text
+    assert "whose runs were computed at abc1234def (99 runs), fedcba9876 (1 run)." in text
+
+
+def test_each_method_is_tested_against_the_random_floor(tmp_path):
+    study = synthetic_study(tmp_path / "study", cone2=lambda e: 0.3 if e == 6 else 0.01,
+                            neat=lambda e: 0.4, control=lambda e: 0.0, runs=4)
+    report = write_report(study, tmp_path / "report")
+    above = {(t.env, t.method) for t in report.floors if t.above}
+    assert above == {(6, "cone2"), *((env, "neat") for env in range(1, 11))}
+    text = report.files[0].read_text()
+    assert ("Above the floor: CONE-2 in 1 of 10 environments (6); NEAT in 10 of 10 "
+            "environments (1-10).") in text
+    assert re.search(r"\| 6 \| CONE-2 \| 4 \| 0\.3\d\d \(0\.\d+\) \| 0\.010 \| < 0\.001 \| yes \|",
+                     text)
+
+
+def test_every_reference_line_of_figure_4_says_what_it_is(tmp_path):
+    from conevo.analysis.figures import reference_labels, scripted_below_solo
+
+    study = paper_like(tmp_path / "study")
+    text = write_report(study, tmp_path / "report").files[0].read_text()
+    assert "lies below the solo ceiling" not in text
+    save_json(study / "controls" / "ceiling_env03.json",
+              {"team_fitness": 0.1, "solo_ceiling": 0.15, "lifetimes": 2})
+    loaded = load_study(study)
+    assert scripted_below_solo(loaded) == [3]
+    labels = reference_labels(loaded)
+    assert labels["floor"] == "random floor: mean of 20 random teams"
+    assert "computed from the rules" in labels["solo"] and "measured" in labels["scripted"]
+    text = write_report(study, tmp_path / "report").files[0].read_text()
+    assert "the scripted ceiling lies below the solo ceiling in environment 3" in text
+    assert labels["scripted"] in text and labels["solo"] in text
