@@ -4,15 +4,22 @@ Each module listed in ``COMMAND_MODULES`` adds its subcommands with ``register(s
 a subcommand's handler, ``cmd_NAME``, takes the parsed arguments, calls the one library
 function that does the work, prints what it returns and returns an exit code. A user's mistake
 (bad option, impossible value, unreadable file) is one line on stderr and exit code 2, and so
-is an operating-system error (a full disk, a read-only folder), naming the file.
+is an operating-system error (a full disk, a read-only folder), naming the file. A misspelt
+option, command or choice is answered with the closest valid spellings (:class:`Parser`);
+options are never abbreviated.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import importlib
 import os
+import re
 import sys
+from typing import Any
+
+from conevo.validation import did_you_mean
 
 COMMAND_MODULES = (
     "conevo.cli.task_commands",
@@ -22,25 +29,108 @@ COMMAND_MODULES = (
     "conevo.cli.benchmark_commands",
 )
 
+#: What ``conevo --help`` says first: for users, not for developers.
+DESCRIPTION = """\
+conevo evolves controllers of simulated robot teams. It reproduces the study "Behavioral
+Heterogeneity, Cooperation, and Collective Construction" (G. Nitschke): CONE-2 against NEAT,
+teams of up to 10 robots that gather blocks and connect them in a construction zone, some
+connections needing two or three robots at once."""
 
-class UsageError(ValueError):
-    """A mistake in what the user asked for; printed as one line, exit code 2."""
+EPILOG = """\
+start here:
+  conevo reproduce --profile first --envs 1,6 --out results/first   # a few minutes
+  conevo reproduce --profile quick --workers 2 --out results/quick  # about 40 minutes
+
+conevo COMMAND --help describes a command, with examples; conevo options lists every --set
+key with its value."""
+
+#: argparse's message for a value outside an option's choices (any Python from 3.10 on).
+INVALID_CHOICE = re.compile(r"argument (?P<name>.+?): invalid choice: (?P<value>'.*?'|\S+)")
+NEGATIVE_NUMBER = re.compile(r"^-\d+$|^-\d*\.\d+$")
 
 
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line naming the culprit."""
+    """An argument parser whose errors are one line naming the culprit and, for a misspelt
+    option, command or choice, the closest valid spelling; it takes no abbreviations
+    (``--profil`` is not ``--profile``)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs["allow_abbrev"] = False
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        super().__init__(*args, **kwargs)
+        self._given: list[str] = []
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        self._given = list(sys.argv[1:] if args is None else args)
+        namespace, extras = super().parse_known_args(args, namespace)
+        if extras and self._commands() is None:
+            # a command's own leftovers: refused here, so that the message names the command
+            self.error(f"unrecognized arguments: {' '.join(extras)}")
+        return namespace, extras
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.stderr.write(f"{self.prog}: error: {self.explain(message)}\n")
         raise SystemExit(2)
+
+    def explain(self, message: str) -> str:
+        """argparse's ``message`` said better: a misspelt option comes first (it is why a
+        required option seems missing), then a choice that does not exist."""
+        unknown = self._unknown_options()
+        if unknown:
+            known = [o for o in self._option_string_actions if o.startswith("--")]
+            return f"unknown option {unknown[0]}{did_you_mean(unknown[0], known)}"
+        match = INVALID_CHOICE.match(message)
+        if match:
+            return self._invalid_choice(match["name"], match["value"]) or message
+        return message
+
+    def _commands(self) -> argparse._SubParsersAction | None:
+        return next((a for a in self._actions if isinstance(a, argparse._SubParsersAction)),
+                    None)
+
+    def _unknown_options(self) -> list[str]:
+        """The options of the command line this parser does not know, in order (for a parser
+        of commands, those before the command)."""
+        commands = self._commands()
+        unknown = []
+        for token in self._given:
+            if token == "--" or (commands is not None and not token.startswith("-")):
+                break  # what follows the command is the command's to judge
+            name = token.split("=", 1)[0]
+            if token.startswith("-") and not NEGATIVE_NUMBER.match(token) \
+                    and name not in self._option_string_actions:
+                unknown.append(name)
+        return unknown
+
+    def _invalid_choice(self, name: str, quoted: str) -> str | None:
+        """``unknown command 'simulat' (did you mean simulate?): choose from ...`` or
+        ``--method: no choice 'neet' (did you mean neat?): choose from cone2, neat``."""
+        try:
+            value = str(ast.literal_eval(quoted))
+        except (ValueError, SyntaxError):
+            value = quoted
+        for action in self._actions:
+            label = "/".join(action.option_strings) or action.metavar or action.dest
+            if action.choices is None or label != name:
+                continue
+            if isinstance(action, argparse._SubParsersAction):
+                # hidden commands (the former names) still work but are not offered
+                visible = [a.dest for a in action._choices_actions]
+                return (f"unknown command {value!r}{did_you_mean(value, visible)}: choose "
+                        f"from {', '.join(visible)}")
+            choices = [str(c) for c in action.choices]
+            return (f"{name}: no choice {value!r}{did_you_mean(value, choices)}: choose from "
+                    f"{', '.join(choices)}")
+        return None
 
 
 def build_parser() -> Parser:
-    parser = Parser(prog="conevo", description=__doc__.splitlines()[0])
     from conevo import __version__
 
+    parser = Parser(prog="conevo", description=DESCRIPTION, epilog=EPILOG)
     parser.add_argument("--version", action="version", version=f"conevo {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser,
+                                title="commands")
     sub.required = True
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(sub)

@@ -7,12 +7,21 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
+from conevo.cli.options import add_command
+
 if TYPE_CHECKING:
     from conevo.analysis.report import Report
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("report", help="figures, tables, statistics and verdicts of a study")
+    p = add_command(sub, "report", "figures, tables, statistics and verdicts of a study",
+                    "Reads a study folder (what conevo study or conevo reproduce wrote: "
+                    "study.json, runs/, controls/) and writes report.md with where each "
+                    "method beats the random floor and a verdict on each of the paper's claims "
+                    "C1-C5, Figure 4, Table IV, the statistics and the curves. A folder of "
+                    "docs/results/ that holds only a report is not a study folder.",
+                    ["conevo report results/first --out reports/first",
+                     "conevo report docs/results/budget/x1 --out /tmp/x1 --s-reading pooled"])
     p.add_argument("study_dir", metavar="STUDY_DIR", help="a folder written by conevo study")
     p.add_argument("--out", required=True, help="folder for report.md and the figures")
     from conevo.analysis.heterogeneity import RULES
@@ -27,7 +36,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "among the labels and a permutation test that clones pass (test), "
                         "or the labels alone (labels)")
     p.set_defaults(func=cmd_report)
-    p = sub.add_parser("ladder", help="a budget ladder (a study per rung) against its budget")
+    p = add_command(sub, "ladder", "a budget ladder (a study per rung) against its budget",
+                    "Reads a folder holding one study folder per rung (the same grid at "
+                    "growing budgets) and writes ladder.csv and the figures of fitness, "
+                    "cooperation and team size against the budget.",
+                    ["conevo ladder docs/results/budget --out /tmp/ladder"])
     p.add_argument("ladder_dir", metavar="LADDER_DIR",
                    help="a folder holding one study folder per rung")
     p.add_argument("--out", help="folder for ladder.csv and the figures (default LADDER_DIR)")
@@ -52,7 +65,11 @@ def cmd_ladder(args: argparse.Namespace) -> int:
 
 
 def print_verdicts(report: Report) -> None:
-    """One line per claim, and where the report is; on stderr, what it could not judge."""
+    """Where the methods beat the random floor, one line per claim, and where the report is;
+    on stderr, what it could not judge."""
+    from conevo.analysis.report import floor_summary
+
+    print(f"above the random floor (p < 0.05): {floor_summary(report.floors)}")
     for claim in report.claims:
         print(f"{claim.key} {claim.verdict}: {claim.statement}")
     print(f"report: {report.files[0]}")

@@ -17,15 +17,18 @@ from conevo.benchmarks.runner import (
     benchmark,
     split_settings,
 )
-from conevo.cli.options import parse_assignments
+from conevo.cli.options import add_command, parse_assignments
 from conevo.validation import check_int_option
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser(
-        "benchmark", help="run a classic benchmark and compare with the published figures",
-        description="Run NEAT or ESP on XOR or double pole balancing (with velocities: dpv; "
-                    "without: dpnv) and compare with Stanley & Miikkulainen (2002).")
+    p = add_command(subparsers, "benchmark",
+                    "run a classic benchmark and compare with the published figures",
+                    "Run NEAT or ESP on XOR or double pole balancing (with velocities: dpv; "
+                    "without: dpnv) and compare the evaluations they need with Stanley & "
+                    "Miikkulainen (2002).",
+                    ["conevo benchmark xor --algo neat",
+                     "conevo benchmark dpnv --algo esp --runs 5 --json"])
     p.add_argument("task", choices=sorted(TASKS), help="benchmark")
     p.add_argument("--algo", choices=ALGOS, default="neat", help="algorithm (default: neat)")
     p.add_argument("--runs", type=int, default=None,

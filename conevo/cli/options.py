@@ -1,4 +1,5 @@
-"""What the commands share: ``--set key=value`` parsing, list options, the progress bar.
+"""What the commands share: their help, ``--set key=value`` parsing, list options, the
+progress bar.
 
 ``--set`` items become ``{key: value}`` here; which section a key belongs to is the
 grammar of :mod:`conevo.overrides`, applied by the library function a command calls.
@@ -7,9 +8,33 @@ grammar of :mod:`conevo.overrides`, applied by the library function a command ca
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Iterator
+import textwrap
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
+
+#: The ``--profile`` of the experiment commands.
+PROFILE_HELP = ("first, quick (default), paper, smoke, or a .toml file (conevo options "
+                "--profile P lists its values)")
+
+
+def add_command(sub: argparse._SubParsersAction, name: str, summary: str, about: str,
+                examples: Sequence[str], listed: bool = True) -> argparse.ArgumentParser:
+    """A subcommand whose ``--help`` says what it does (``summary``, then ``about``) and shows
+    ``examples``; ``listed=False`` keeps it out of ``conevo --help`` (a former name that still
+    works)."""
+    description = "\n\n".join(textwrap.fill(text, 79) for text in
+                                (f"{summary[0].upper()}{summary[1:]}.", about))
+    epilog = "examples:\n" + "\n".join(f"  {line}" for line in examples)
+    kwargs = {"help": summary} if listed else {}
+    return sub.add_parser(name, description=description, epilog=epilog, **kwargs)
+
+
+def model_help(default: str) -> str:
+    """The help of a ``--model`` option: every reading, and the default."""
+    from conevo.task.params import model_names
+
+    return f"model reading: {model_names()} (default {default})"
 
 
 def parse_value(text: str) -> Any:
@@ -27,6 +52,18 @@ def parse_value(text: str) -> Any:
     return text.strip()
 
 
+def as_set_value(value: Any) -> str:
+    """A value as ``--set`` takes it (the inverse of :func:`parse_value`): ``true``, ``2,5``,
+    ``torus``; ``unset`` for an option left unset."""
+    if value is None:
+        return "unset"
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, (list, tuple)):
+        return ",".join(map(str, value))
+    return str(value)
+
+
 def parse_assignments(items: list[str] | None) -> dict[str, Any]:
     """``["walls=torus", "task.motor_noise=0.01"]`` ->
     ``{"walls": "torus", "task.motor_noise": 0.01}``."""
@@ -41,9 +78,12 @@ def parse_assignments(items: list[str] | None) -> dict[str, Any]:
 
 def add_set_argument(p: argparse.ArgumentParser, sections: str) -> None:
     """``--set KEY=VALUE`` (repeatable), for a command whose options are in ``sections``."""
+    from conevo.task.params import model_names
+
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help=f"change an option: SECTION.KEY ({sections}) or a bare KEY that one "
-                        "section has (repeatable)")
+                        f"section has (repeatable); task.model is one of {model_names()}; "
+                        "conevo options lists every key with its value")
 
 
 def int_list(text: str) -> list[int]:

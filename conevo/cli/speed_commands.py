@@ -13,22 +13,40 @@ import argparse
 import json
 import sys
 
-from conevo.cli.options import add_set_argument, parse_assignments
+from conevo.cli.options import add_command, add_set_argument, model_help, parse_assignments
 
 ENGINE_HELP = "engine throughput at paper settings, in robot-steps per second"
+ENGINE_ABOUT = ("Random teams in one batch, as a generation of the paper's protocol runs them, "
+                "through the compiled engine and through the NumPy reference; the speed-up and "
+                "the share of network evaluations the engine skips.")
+ENGINE_EXAMPLES = ("conevo speed engine", "conevo speed engine --trials 60 --model cooperative",
+                   "NUMBA_NUM_THREADS=1 conevo speed engine --json")
 GENERATION_HELP = "one generation of a run against the engine alone"
+GENERATION_ABOUT = ("One generation of a real run (after untimed ones), and the engine call "
+                    "alone on the very same team trials: what the algorithms cost beside the "
+                    "simulation.")
+GENERATION_EXAMPLES = ("conevo speed generation --method neat",
+                       "conevo speed generation --method cone2 --set "
+                       "cone2.initial_populations=10 --json")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("speed", help="how fast: the engine, or a generation of a run",
-                       description=__doc__.split("\n\n")[1])
+    p = add_command(sub, "speed", "how fast: the engine, or a generation of a run",
+                    "speed engine times the compiled engine and the NumPy reference on random "
+                    "teams; speed generation times one generation of a real run against the "
+                    "engine call inside it. (How many evaluations NEAT and ESP need on the "
+                    "classic problems is conevo benchmark.)",
+                    ["conevo speed engine", "conevo speed generation --method neat"])
     what = p.add_subparsers(dest="what", metavar="WHAT", parser_class=type(p))
     what.required = True
-    engine_arguments(what.add_parser("engine", help=ENGINE_HELP, description=ENGINE_HELP))
-    generation_arguments(what.add_parser("generation", help=GENERATION_HELP,
-                                         description=GENERATION_HELP))
-    engine_arguments(sub.add_parser("bench", help="the former name of speed engine"))
-    generation_arguments(sub.add_parser("timing", help="the former name of speed generation"))
+    engine_arguments(add_command(what, "engine", ENGINE_HELP, ENGINE_ABOUT, ENGINE_EXAMPLES))
+    generation_arguments(add_command(what, "generation", GENERATION_HELP, GENERATION_ABOUT,
+                                     GENERATION_EXAMPLES))
+    # the former names still work, unlisted
+    engine_arguments(add_command(sub, "bench", ENGINE_HELP, ENGINE_ABOUT, ENGINE_EXAMPLES,
+                                 listed=False))
+    generation_arguments(add_command(sub, "timing", GENERATION_HELP, GENERATION_ABOUT,
+                                     GENERATION_EXAMPLES, listed=False))
 
 
 def engine_arguments(p: argparse.ArgumentParser) -> None:
@@ -38,7 +56,7 @@ def engine_arguments(p: argparse.ArgumentParser) -> None:
                    help="iterations per lifetime (default 3000)")
     p.add_argument("--env", type=int, default=3, help="environment (default 3)")
     p.add_argument("--repeats", type=int, default=1, help="engine runs; the best is reported")
-    p.add_argument("--model", default="literal", help="model reading (default literal)")
+    p.add_argument("--model", default="literal", help=model_help("literal"))
     add_set_argument(p, "task")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_speed_engine)
@@ -47,8 +65,8 @@ def engine_arguments(p: argparse.ArgumentParser) -> None:
 def generation_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--method", required=True, choices=("cone2", "neat"))
     p.add_argument("--env", type=int, default=3, help="environment (default 3)")
-    p.add_argument("--profile", default="paper", help="paper (default), quick, smoke, or a "
-                   ".toml file")
+    p.add_argument("--profile", default="paper", help="paper (default), quick, first, smoke, "
+                   "or a .toml file")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--warm", type=int, default=1, help="untimed generations first (default 1)")
     add_set_argument(p, "run, task, cone2, neat")

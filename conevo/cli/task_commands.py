@@ -5,15 +5,27 @@ from __future__ import annotations
 import argparse
 import json
 
-from conevo.cli.options import add_set_argument, parse_assignments
+from conevo.cli.options import add_command, add_set_argument, model_help, parse_assignments
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("envs", help="list the ten environments of Table I")
+    p = add_command(sub, "envs", "list the ten environments of Table I",
+                    "Each environment's construction schema, its blocks of each type, its "
+                    "largest reward R_max, and its solo ceiling: the fitness a team reaches "
+                    "with 1-robot joins alone (above it, a team has cooperated).",
+                    ["conevo envs", "conevo envs --json"])
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=cmd_envs)
 
-    p = sub.add_parser("simulate", help="run a team in an environment and report its fitness")
+    p = add_command(sub, "simulate", "run a team in an environment and report its fitness",
+                    "The team is a named one (scripted: the privileged scripted team that "
+                    "shows an environment can be solved; scripted-solo: the same, never two "
+                    "robots on one block; random: random controllers) or the fittest team of "
+                    "a run (its fittest_team.npz, under the options it was evolved with). "
+                    "--gif animates the first lifetime.",
+                    ["conevo simulate --env 6 --controller scripted",
+                     "conevo simulate --env 3 --controller random --model plausible --epochs 5",
+                     "conevo simulate --env 1 --controller RUN/fittest_team.npz --gif team.gif"])
     p.add_argument("--env", type=int, required=True, help="environment 1-10")
     p.add_argument("--controller", required=True,
                    help="scripted, scripted-solo (never two robots on a block), random, "
@@ -21,8 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--robots", type=int, default=10, help="team size (default 10)")
     p.add_argument("--epochs", type=int, default=1, help="lifetimes to run (default 1)")
     p.add_argument("--seed", type=int, default=0, help="seed of the scenes (default 0)")
-    p.add_argument("--model", default=None, help="model reading (default: literal, or the "
-                   "team file's own options)")
+    p.add_argument("--model", default=None,
+                   help=model_help("literal, or the team file's own options"))
     add_set_argument(p, "task")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.add_argument("--gif", metavar="FILE", help="write an animation of the first lifetime")

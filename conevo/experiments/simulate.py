@@ -14,6 +14,7 @@ from typing import Any
 from conevo.experiments.teamfile import load_team
 from conevo.task.options import task_params
 from conevo.task.simulation import NAMED_CONTROLLERS, simulate_team
+from conevo.validation import did_you_mean
 
 
 def simulate(env_id: int, controller: str, robots: int = 10, epochs: int = 1, seed: int = 0,
@@ -26,6 +27,11 @@ def simulate(env_id: int, controller: str, robots: int = 10, epochs: int = 1, se
     if controller in NAMED_CONTROLLERS:
         return simulate_team(task_params(overrides, model), env_id, controller,
                              robots, epochs, seed, gif=gif)
+    if not Path(controller).exists():
+        raise FileNotFoundError(f"no controller or team file {controller!r}"
+                                f"{did_you_mean(controller, NAMED_CONTROLLERS)}: give "
+                                f"{', '.join(NAMED_CONTROLLERS)} or the path of a "
+                                "fittest_team.npz")
     saved = load_team(Path(controller))
     params = task_params(overrides, model, base=saved.params)
     return simulate_team(params, env_id, controller, robots, epochs, seed,

@@ -24,7 +24,10 @@ def test_reproduce_writes_the_study_and_its_report(study, conevo):
     code, out, _ = conevo("reproduce", "--profile", "smoke", "--envs", "1", "--runs", "2",
                        "--out", study, "--quiet", "--resume")
     assert code == 0
-    assert [line.split()[0] for line in out.splitlines()[:5]] == [f"C{i}" for i in range(1, 6)]
+    lines = out.splitlines()
+    assert lines[0] == ("above the random floor (p < 0.05): CONE-2 in 0 of 1 environments; "
+                        "NEAT in 0 of 1 environments")   # nothing learns in a smoke run
+    assert [line.split()[0] for line in lines[1:6]] == [f"C{i}" for i in range(1, 6)]
 
 
 def test_reproduce_refuses_to_overwrite_a_study(study, conevo):
@@ -54,14 +57,21 @@ def test_replay_writes_a_gif(study, tmp_path, conevo):
     assert code == 0 and "seed 7" in out and "labels (lifetime)" in out
 
 
-def test_replay_notices_a_final_json_that_disagrees(study, tmp_path, conevo):
+def test_replay_notices_a_final_json_that_disagrees(study, tmp_path, conevo, monkeypatch):
     run_dir = tmp_path / "run"
     shutil.copytree(study / "runs" / "env01-neat-run00", run_dir)
     final = json.loads((run_dir / "final.json").read_text())
     final["team_fitness_per_lifetime"][0] += 0.5
     (run_dir / "final.json").write_text(json.dumps(final))
+    here = tmp_path / "here"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    before = sorted(p.name for p in run_dir.rglob("*"))
     code, out, _ = conevo("replay", run_dir, "--frames", "3")
-    assert code == 0 and "warning" in out and (run_dir / "replay.gif").exists()
+    assert code == 0 and "warning" in out
+    # by default in the current folder, never in the run folder (a committed one, perhaps)
+    assert [p.name for p in here.iterdir()] == ["replay-run.gif"] and "replay-run.gif" in out
+    assert sorted(p.name for p in run_dir.rglob("*")) == before
 
 
 def damaged_copy(study, tmp_path, damage):
