@@ -40,10 +40,12 @@ COLUMNS = ("rung", "team_trials", "env", "method", "runs", "planned", "fitness_m
            "fitness_sd", "cooperative_joins_mean", "cooperative_joins_sd", "team_size_mean",
            "wall_s_per_run", "p_cone2_vs_neat", "p_fitness_vs_first",
            "p_cooperation_vs_first")
-#: Reference lines of ``ladder.png``: (control, key, label, colour, line style).
-REFERENCES = (("floors", "team_fitness", "random floor", "k", "-"),
-              ("ceilings", "solo_ceiling", "solo ceiling", "#9467bd", ":"),
-              ("ceilings", "team_fitness", "scripted ceiling", "g", "--"))
+#: Reference lines of ``ladder.png``: (control, key, label, colour, line style); each label
+#: says whether the line is measured or computed (a measured scripted ceiling can lie below
+#: the computed solo one where lifetimes are short).
+REFERENCES = (("floors", "team_fitness", "random floor (measured)", "k", "-"),
+              ("ceilings", "solo_ceiling", "solo ceiling (computed)", "#9467bd", ":"),
+              ("ceilings", "team_fitness", "scripted ceiling (measured)", "g", "--"))
 RUNG_SHADES = ("#9ecae1", "#4292c6", "#08519c", "#08306b")
 
 
@@ -154,7 +156,7 @@ def ladder_png(rungs: list[Rung]) -> bytes:
                 ax_fit.axhline(value, color=color, ls=style, lw=1, label=label)
         floor_coop = controls.floors.get(env, {}).get("cooperative_joins_per_team")
         if floor_coop is not None:
-            ax_coop.axhline(float(np.mean(floor_coop)), color="k", lw=1, label="random floor")
+            ax_coop.axhline(float(np.mean(floor_coop)), color="k", lw=1, label=REFERENCES[0][2])
         for ax, label in ((ax_fit, "team fitness"), (ax_coop, "cooperative joins / lifetime")):
             ax.set_xscale("log")
             ax.set_xticks(budgets, [f"{b:,}\n{r.name}" for b, r in zip(budgets, rungs)],

@@ -57,14 +57,14 @@ def reference_labels(study: StudyResults) -> dict[str, str]:
     """What each reference line of Figure 4 is, as its legend says: the floor and the scripted
     ceiling are measured (on how many teams or lifetimes), the solo ceiling is computed."""
     floor = next(iter(study.floors.values()), {})
-    ceiling = next(iter(study.ceilings.values()), {})
     iterations = study.run_record.get("config", {}).get("task", {}).get("iterations")
-    lifetimes = ceiling.get("lifetimes")
+    lifetimes = study.profile.get("run", {}).get("eval_lifetimes")  # the controls' lifetimes
     length = f" of {iterations} iterations" if iterations else ""
-    over = f"{lifetimes} lifetimes{length}" if lifetimes else "its lifetimes"
-    return {"floor": f"random floor: mean of {floor.get('teams', 'the')} random teams",
-            "solo": "solo ceiling: computed from the rules (every 1-robot join made)",
-            "scripted": f"scripted ceiling: measured, a scripted team's mean over {over}"}
+    over = (f"{lifetimes} lifetime{'' if lifetimes == 1 else 's'}{length}" if lifetimes
+            else "its lifetimes")
+    return {"floor": f"random floor (measured: {floor.get('teams', 'the')} random teams)",
+            "solo": "solo ceiling (computed: every 1-robot join made)",
+            "scripted": f"scripted ceiling (measured: a scripted team, {over})"}
 
 
 def figure4_png(study: StudyResults) -> bytes:
@@ -72,7 +72,7 @@ def figure4_png(study: StudyResults) -> bytes:
     reference line labelled with what it is (and a note where the measured scripted ceiling
     lies below the computed solo ceiling)."""
     envs = study.envs
-    fig = Figure(figsize=(max(6.0, 1.0 * len(envs) + 2), 4.6), dpi=110)
+    fig = Figure(figsize=(max(7.5, 1.0 * len(envs) + 2), 4.6), dpi=110)
     ax = fig.add_subplot()
     width = 0.27
     x = np.arange(len(envs))

@@ -160,7 +160,8 @@ def floor_tests(study: StudyResults) -> list[FloorTest]:
 
 
 def floor_summary(tests: Sequence[FloorTest]) -> str:
-    """``"NEAT in environments 1, 6; CONE-2 in 6"``: where each method beat the floor."""
+    """Where each method beat the floor: ``"CONE-2 in 1 of 2 environments (6); NEAT in 2 of
+    2 environments (1, 6)"``."""
     parts = []
     for method in METHODS:
         mine = [t for t in tests if t.method == method]

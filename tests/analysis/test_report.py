@@ -325,8 +325,11 @@ def test_every_reference_line_of_figure_4_says_what_it_is(tmp_path):
     loaded = load_study(study)
     assert scripted_below_solo(loaded) == [3]
     labels = reference_labels(loaded)
-    assert labels["floor"] == "random floor: mean of 20 random teams"
-    assert "computed from the rules" in labels["solo"] and "measured" in labels["scripted"]
+    assert labels["floor"] == "random floor (measured: 20 random teams)"
+    # the study's evaluation lifetimes, each of its runs' iterations
+    assert labels["scripted"] == ("scripted ceiling (measured: a scripted team, 1 lifetime of "
+                                  "1000 iterations)")
+    assert "computed" in labels["solo"]
     text = write_report(study, tmp_path / "report").files[0].read_text()
     assert "the scripted ceiling lies below the solo ceiling in environment 3" in text
     assert labels["scripted"] in text and labels["solo"] in text
