@@ -4,9 +4,10 @@ Every write goes to a temporary file in the same folder, is flushed and fsynced,
 over the target (and the folder fsynced), so a crash leaves the old file or the new one, never
 half of one; a temporary that a killed process left behind is recognised by
 :func:`is_temporary`. ``.npz`` archives carry a SHA-256 of their arrays. A file that is not
-UTF-8 text, fails to parse, has the wrong shape or fails its checksum raises ``ValueError``
-naming it, and is never silently used; an operating-system error while writing (a full disk, a
-read-only folder) is an ``OSError`` naming the file that could not be written.
+UTF-8 text, fails to parse, is nested deeper than :data:`MAX_DEPTH`, has the wrong shape or
+fails its checksum raises ``ValueError`` naming it, and is never silently used; an
+operating-system error while writing (a full disk, a read-only folder) is an ``OSError`` naming
+the file that could not be written.
 """
 
 from __future__ import annotations
@@ -16,7 +17,10 @@ import hashlib
 import io
 import json
 import os
+import sys
 import tempfile
+import zipfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +32,15 @@ _TMP_PREFIX, _TMP_SUFFIX = ".", ".tmp"
 _UMASK = os.umask(0)
 os.umask(_UMASK)
 _MODE = 0o666 & ~_UMASK
+#: Deepest nesting of lists and tables a JSON or TOML file may have (what conevo writes has 4
+#: levels at most): deeper input would exhaust Python's recursion in the code that reads it.
+MAX_DEPTH = 32
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
 
 
 def is_temporary(path: str | Path) -> bool:
@@ -112,6 +125,47 @@ def read_text(path: str | Path) -> str:
         raise ValueError(f"{path}: not UTF-8 text (byte {exc.start})") from None
 
 
+def _check_depth(obj: Any, source: str) -> None:
+    """``ValueError`` naming ``source`` when ``obj`` nests lists and tables deeper than
+    :data:`MAX_DEPTH` (walked without recursion)."""
+    todo = [(obj, 1)]
+    while todo:
+        item, depth = todo.pop()
+        if isinstance(item, (dict, list)):
+            if depth > MAX_DEPTH:
+                raise ValueError(f"{source}: nested deeper than {MAX_DEPTH} levels")
+            todo.extend((v, depth + 1) for v in (item.values() if isinstance(item, dict)
+                                                  else item))
+
+
+def _parsed(loads: Callable[[str], Any], errors: type[Exception], text: str, source: str,
+            says: Callable[[Any], str]) -> Any:
+    """``loads(text)``, its ``errors`` and a recursion that runs out (input nested too deep)
+    raised as a ``ValueError`` naming ``source`` (``says(error)`` words the first)."""
+    try:
+        obj = loads(text)
+    except errors as exc:
+        raise ValueError(says(exc)) from None
+    except RecursionError:
+        raise ValueError(f"{source}: nested deeper than {MAX_DEPTH} levels") from None
+    _check_depth(obj, source)
+    return obj
+
+
+def parse_json(text: str, source: str) -> Any:
+    """The JSON value of ``text``; ``ValueError`` naming ``source`` (a file, an array of a
+    file) when it is not JSON or is nested too deep."""
+    return _parsed(json.loads, json.JSONDecodeError, text, source,
+                   lambda exc: f"{source}: not valid JSON ({exc.msg})")
+
+
+def parse_toml(text: str, source: str) -> dict[str, Any]:
+    """The tables of the TOML ``text``; ``ValueError`` naming ``source`` (``profile X``,
+    ``readings file X``) when it is not TOML or is nested too deep."""
+    return _parsed(tomllib.loads, tomllib.TOMLDecodeError, text, source,
+                   lambda exc: f"{source} is not valid TOML: {exc}")
+
+
 def save_json(path: str | Path, obj: Any) -> Path:
     """Write ``obj`` as indented JSON, atomically."""
     return atomic_write(path, (json.dumps(obj, indent=2, sort_keys=True) + "\n").encode())
@@ -124,10 +178,7 @@ def load_json(path: str | Path) -> Any:
         text = read_text(path)
     except ValueError as exc:
         raise ValueError(f"damaged file {exc}") from None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"damaged file {path}: not valid JSON ({exc.msg})") from None
+    return parse_json(text, f"damaged file {path}")
 
 
 def load_object(path: str | Path, keys: tuple[str, ...] = ()) -> dict[str, Any]:
@@ -232,11 +283,38 @@ def save_npz(path: str | Path, arrays: dict[str, np.ndarray]) -> Path:
     return atomic_write(path, buf.getvalue())
 
 
-def load_npz(path: str | Path) -> dict[str, np.ndarray]:
-    """Read an archive written by :func:`save_npz` and verify its checksum."""
+def npz_bytes(path: Path) -> int:
+    """Bytes the arrays of the archive ``path`` take once read, from their headers alone (a
+    small file may decompress to a huge array); ``ValueError`` naming a damaged one."""
+    total = 0
+    try:
+        with zipfile.ZipFile(path) as archive:
+            for member in archive.namelist():
+                with archive.open(member) as f:
+                    version = np.lib.format.read_magic(f)
+                    read = np.lib.format.read_array_header_1_0 if version == (1, 0) \
+                        else np.lib.format.read_array_header_2_0
+                    shape, _, dtype = read(f)
+                total += int(np.prod(shape, dtype=object)) * dtype.itemsize
+    except Exception as exc:  # zip or header damage: name the file, never use it
+        raise ValueError(f"damaged file {path}: {type(exc).__name__}") from None
+    return total
+
+
+def _size(nbytes: int) -> str:
+    """``nbytes`` in MiB or, from 1 GiB on, in GiB, for messages."""
+    return f"{nbytes / 2**20:,.1f} MiB" if nbytes < 2**30 else f"{nbytes / 2**30:,.1f} GiB"
+
+
+def load_npz(path: str | Path, max_bytes: int | None = None) -> dict[str, np.ndarray]:
+    """Read an archive written by :func:`save_npz` and verify its checksum; with ``max_bytes``,
+    an archive whose arrays would take more is refused before any is read."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"no such file: {path}")
+    if max_bytes is not None and (size := npz_bytes(path)) > max_bytes:
+        raise ValueError(f"{path}: its arrays would need {_size(size)} of memory, more than "
+                         f"the {_size(max_bytes)} it may have")
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}

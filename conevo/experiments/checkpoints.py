@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from conevo.storage import load_npz, save_npz
+from conevo.storage import load_npz, parse_json, save_npz
 
 _JSON = "__state__"
 _ARRAY = "__array__"
@@ -63,9 +63,9 @@ def load_state(path: str | Path) -> dict[str, Any]:
     """Read a state written by :func:`save_state` (``ValueError`` if it is damaged)."""
     members = load_npz(path)
     try:
-        state = _join(json.loads(str(members.pop(_JSON))),
+        state = _join(parse_json(str(members.pop(_JSON)), f"damaged file {path}"),
                       {k[1:]: v for k, v in members.items()})
-    except (KeyError, TypeError, json.JSONDecodeError):
+    except (KeyError, TypeError):
         raise ValueError(f"damaged file {path}: no state inside") from None
     if not isinstance(state, dict):
         raise ValueError(f"damaged file {path}: no state inside")

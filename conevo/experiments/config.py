@@ -15,19 +15,13 @@ import copy
 import dataclasses
 import hashlib
 import json
-import sys
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
 from conevo.overrides import locate, split_sections
-from conevo.storage import read_text
+from conevo.storage import parse_toml, read_text
 from conevo.task.options import TASK_KEYS, task_params
 from conevo.task.params import TaskParams
 from conevo.validation import check_int
@@ -70,10 +64,7 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
             raise ValueError(f"unknown profile {name_or_path!r}: choose one of "
                              f"{', '.join(profile_names())} or give a .toml file")
         text, source = read_text(path), str(path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"profile {source} is not valid TOML: {exc}") from None
+    data = parse_toml(text, f"profile {source}")
     unknown = set(data) - set(SECTIONS) - {"description"}
     if unknown:
         raise ValueError(f"profile {source}: unknown section {sorted(unknown)[0]!r}")

@@ -19,19 +19,13 @@ from __future__ import annotations
 
 import copy
 import re
-import sys
 from pathlib import Path
 from typing import Any
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
 
 from conevo.experiments.config import METHODS
 from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.study import Study, grid, grid_options
-from conevo.storage import output_folder, output_path, read_text
+from conevo.storage import output_folder, output_path, parse_toml, read_text
 from conevo.task.params import MODELS, TaskParams
 
 #: Each option of the readings issue, at the value the sweep turns it on with.
@@ -85,11 +79,10 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
     if spec.endswith(".toml"):
         path = Path(spec)
         try:
-            data = tomllib.loads(read_text(path))
+            text = read_text(path)
         except FileNotFoundError:
             raise FileNotFoundError(f"no such readings file: {path}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"readings file {path} is not valid TOML: {exc}") from None
+        data = parse_toml(text, f"readings file {path}")
         lone = [name for name, options in data.items() if not isinstance(options, dict)]
         if lone:
             raise ValueError(f"readings file {path}: {lone[0]} must be a table "

@@ -43,6 +43,38 @@ def rows_doubled(stored):
     return np.repeat(stored["net_order"], 2, axis=0)
 
 
+def hidden(count):
+    """The NEAT graph with ``count`` hidden neurons computed after its outputs, one link into
+    each: arrays whose indices all fit (issue 35: 200,000 took 212 s to replay)."""
+    def arrays(stored):
+        fixed = int(stored["net_n_inputs"]) + 1 + int(stored["net_n_outputs"])
+        outputs = stored["net_order"][0]
+        order = np.concatenate([np.arange(fixed, fixed + count), outputs])[None, :]
+        return {"net_n_slots": np.array(fixed + count), "net_order": order.astype(np.int32),
+                "net_n_compute": np.array([order.shape[1]], np.int32),
+                "net_in_start": np.concatenate([np.zeros(count + 1, np.int32),
+                                                stored["net_in_start"][0, 1:]])[None, :],
+                "net_in_src": stored["net_in_src"], "net_in_w": stored["net_in_w"]}
+
+    return arrays
+
+
+def team_replaced(make):
+    """Damage: the NEAT team file with the arrays ``make(stored)`` gives."""
+    def damage(folder):
+        path = folder / "fittest_team.npz"
+        stored = load_npz(path)
+        stored.update(make(stored))
+        save_npz(path, stored)
+        return path
+
+    return damage
+
+
+def nested(depth):
+    return '{"rewards": ' + "[" * depth + "]" * depth + "}"
+
+
 def simulate(folder):
     return ["simulate", "--env", "1", "--controller", folder / "fittest_team.npz"]
 
@@ -92,6 +124,16 @@ TEAM_FILES = [
     ("task options not JSON", team_with(task_options=lambda s: np.array("{oops"))),
     ("an unknown task option", team_with(task_options=lambda s: np.array('{"bogus": 1}'))),
     ("team rows of two dimensions", team_with(team=lambda s: s["team"][None, :])),
+    ("2**31 - 1 slots", team_with(net_n_slots=lambda s: np.array(2**31 - 1))),
+    ("200,000 hidden neurons", team_replaced(hidden(200_000))),
+    ("1,001 hidden neurons", team_replaced(hidden(1_001))),
+    ("5,000 robots", team_with(team=lambda s: np.zeros(5000, np.int64))),
+    ("networks of other inputs than its task options",
+     team_with(task_options=lambda s: np.array(
+         str(s["task_options"]).replace('"holding_input": false', '"holding_input": true')))),
+    ("task options nested 100,000 deep", team_with(task_options=lambda s: np.array(
+        nested(100_000)))),
+    ("task options nested 40 deep", team_with(task_options=lambda s: np.array(nested(40)))),
 ]
 
 RUN_FILES = [
@@ -107,6 +149,12 @@ RUN_FILES = [
     ("final.json of a replay empty", spoil("final.json", "{}"), replay),
     ("profile with a top-level scalar", profile("run = 5\n"), with_profile),
     ("profile with a task list", profile("task = [1, 2]\n"), with_profile),
+    ("profile nested 5,000 deep", profile("[task]\nrewards = " + "[" * 5000 + "]" * 5000),
+     with_profile),
+    ("profile of tables nested 5,000 deep", profile("[" + ".".join(["task"] * 5000) + "]\n"),
+     with_profile),
+    ("config.json nested 100,000 deep", spoil("config.json", "[" * 100_000 + "]" * 100_000),
+     resume_run),
 ]
 
 STUDY_FILES = [

@@ -1,5 +1,6 @@
 """Class 3: sizes that cannot fit in memory, cannot be placed, or exceed a documented limit
-are refused with one line before anything is allocated or written.
+are refused with one line before anything is allocated or written (team files too: bounded
+as profiles are, their arrays' memory checked before they are read).
 
 A case is ``(argv, culprit)``: ``conevo argv`` (a ``--out`` folder is added to evolve and
 study) must exit 2 with one line naming ``culprit`` and write nothing. Each runs in a process
@@ -7,11 +8,13 @@ of its own with a timeout, so a size that made conevo hang or exhaust memory fai
 instead of the test session.
 """
 
+import numpy as np
 import pytest
 
 from conevo.experiments.config import apply_overrides, load_profile, resolve
 from conevo.experiments.footprint import run_needs
 from conevo.experiments.methods import make_method
+from conevo.storage import save_npz
 from conevo.task.environments import get_environment
 from conevo.task.params import TaskParams
 from conevo.task.scenario import check_placeable
@@ -83,3 +86,13 @@ def test_placement_is_refused_only_beyond_the_documented_cover():
     with pytest.raises(ValueError, match="1200 robots and 10 blocks would cover 38%"):
         check_placeable(params, env, 1200)
     resolve(apply_overrides(load_profile("smoke"), {"max_robots": 1000}), "neat", 3, 0)
+
+
+def test_a_team_file_is_refused_before_its_arrays_are_read(monkeypatch, conevo, tmp_path):
+    """A small archive may decompress to huge arrays: the headers are read first."""
+    monkeypatch.setattr("conevo.experiments.teamfile.memory_limit", lambda: 2**21)  # 2 MiB
+    path = save_npz(tmp_path / "team.npz", {"net_kind": np.array("dense"),
+                                            "net_w_in": np.zeros((1, 22, 10_000))})
+    assert path.stat().st_size < 2**16
+    code, _, err = conevo("simulate", "--env", "1", "--controller", path)
+    assert code == 2 and one_line(err, f"{path}: its arrays would need 1.7 MiB"), err
