@@ -5,6 +5,13 @@ a profile's ``run`` section) validates itself on construction and raises one ``V
 naming the field: ``OWNER.NAME must be NEED, got VALUE`` (``owner`` is the configuration,
 ``task`` or ``run`` for the sections of a profile, so that the message names the key a user
 sets with ``--set``). Booleans are never numbers here, although Python counts them as ints.
+
+Every number of a configuration is finite and, unless it is 0, of a magnitude within
+:data:`MAGNITUDE` (decisions P13): the task squares its lengths, divides by them and sums its
+rewards over up to 10^22 terms (blocks, robots, lifetimes, team trials), and the algorithms
+draw from ranges and scale noise by their options; within these bounds every such result is
+a finite, normal float, beyond them one overflows or underflows. Lists of names or numbers
+given as a set (environments, methods, readings) are neither empty nor repeat a value.
 """
 
 from __future__ import annotations
@@ -37,9 +44,51 @@ def is_real(value: Any) -> bool:
     return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
 
+#: Smallest and largest magnitude of a non-zero number of a configuration (module docstring).
+MAGNITUDE = (1e-100, 1e100)
+
+
 def is_finite(value: Any) -> bool:
-    """A real number that is neither NaN nor infinite."""
-    return is_real(value) and math.isfinite(value)
+    """A real number that is neither NaN nor infinite (nor an integer too large for a
+    float)."""
+    try:
+        return is_real(value) and math.isfinite(value)
+    except OverflowError:
+        return False
+
+
+def is_bounded(value: Any) -> bool:
+    """A finite real number that is 0 or of a magnitude within :data:`MAGNITUDE`."""
+    return is_finite(value) and (value == 0 or MAGNITUDE[0] <= abs(value) <= MAGNITUDE[1])
+
+
+#: What :func:`is_bounded` asks, as error messages say it.
+BOUNDED = "a finite number, 0 or of magnitude 1e-100 to 1e100"
+
+
+def check_numbers(owner: str, name: str, value: Any) -> None:
+    """Every number in ``value`` (a number, or lists and tuples of them, nested) is
+    :func:`is_bounded`; strings, bools and None are left to the field's own check."""
+    todo = [value]
+    while todo:
+        item = todo.pop()
+        if isinstance(item, (list, tuple)):
+            todo.extend(item)
+        elif is_real(item):
+            require(is_bounded(item), owner, name, value,
+                    BOUNDED if item is value else f"numbers, each {BOUNDED}")
+
+
+def check_distinct(option: str, values: Any) -> None:
+    """``values`` (the list an option gives, ``--envs``) is a non-empty list that names each
+    value once."""
+    if not isinstance(values, list) or not values:
+        raise ValueError(f"{option} is empty: give at least one")
+    seen = set()
+    for v in values:
+        if v in seen:
+            raise ValueError(f"{option} gives {v!r} twice")
+        seen.add(v)
 
 
 def check_int(owner: str, name: str, value: Any, minimum: int = 1,

@@ -174,7 +174,9 @@ def test_entries_are_numbered_headings_with_every_part():
         by_section[code[0]].append(int(code[1:]))
     for letter, numbers in by_section.items():
         assert letter in sections, f"docs/decisions.md: {letter}{numbers[0]} lacks section {letter}"
-        assert numbers == list(range(1, len(numbers) + 1)), (
+        # section P may skip a code: parallel changes each take one, in the order they land
+        assert numbers == (sorted(set(numbers)) if letter == "P" else
+                           list(range(1, len(numbers) + 1))) and numbers[0] == 1, (
             f"docs/decisions.md: section {letter} numbers its entries {numbers}")
     for code, body in entries.items():
         lacking = [p for p in PARTS if p not in body]

@@ -24,7 +24,7 @@ from conevo.overrides import locate, split_sections
 from conevo.storage import parse_toml, read_text
 from conevo.task.options import TASK_KEYS, task_params
 from conevo.task.params import TaskParams
-from conevo.validation import check_int
+from conevo.validation import check_int, check_numbers
 
 SECTIONS = ("run", "task", "cone2", "neat")
 METHODS = ("cone2", "neat")
@@ -158,6 +158,7 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     for section in SECTIONS:
         for key in sorted(profile[section]):
             locate(f"{section}.{key}", keys)
+            check_numbers(section, key, profile[section][key])
     run = {**RUN_DEFAULTS, **profile["run"]}
     missing = set(RUN_KEYS) - set(run)
     if missing:

@@ -28,7 +28,7 @@ from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.run import finished_result
 from conevo.storage import atomic_write, is_sealed, output_folder, output_path, read_csv
 from conevo.task.environments import ENVIRONMENTS
-from conevo.validation import check_int_option
+from conevo.validation import check_distinct, check_int_option
 
 RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
                   "co_hold_steps", "cooperative_fitness", "team_size", "populations",
@@ -87,8 +87,8 @@ class Study:
                  runs: int, seed: int, out: str | Path) -> None:
         check_int_option("runs", runs)
         check_int_option("seed", seed, 0)
-        if not envs or not methods:
-            raise ValueError("a study needs at least one environment and one method")
+        check_distinct("--envs", envs)
+        check_distinct("--methods", methods)
         for m in methods:
             if m not in METHODS:
                 raise ValueError(f"unknown method {m!r}: choose from {', '.join(METHODS)}")
@@ -223,13 +223,14 @@ def grid(stored: Any = None, profile: str | None = None, envs: list[int] | None 
     :func:`default_runs`, seed 0)."""
     if stored is None:
         name = profile or "quick"
-        return (apply_overrides(load_profile(name), overrides or {}), envs or list(ENVIRONMENTS),
-                methods or list(METHODS), default_runs(name) if runs is None else runs,
-                0 if seed is None else seed)
+        return (apply_overrides(load_profile(name), overrides or {}),
+                list(ENVIRONMENTS) if envs is None else envs,
+                list(METHODS) if methods is None else methods,
+                default_runs(name) if runs is None else runs, 0 if seed is None else seed)
     base = stored.profile if profile is None else load_profile(profile)
-    return (apply_overrides(base, overrides or {}), envs or stored.envs,
-            methods or stored.methods, stored.runs if runs is None else runs,
-            stored.seed if seed is None else seed)
+    return (apply_overrides(base, overrides or {}), stored.envs if envs is None else envs,
+            stored.methods if methods is None else methods,
+            stored.runs if runs is None else runs, stored.seed if seed is None else seed)
 
 
 def grid_options(grid: Any) -> dict[str, Any]:

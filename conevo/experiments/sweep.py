@@ -27,6 +27,7 @@ from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.study import Study, grid, grid_options
 from conevo.storage import output_folder, output_path, parse_toml, read_text
 from conevo.task.params import MODELS, TaskParams
+from conevo.validation import check_distinct
 
 #: Each option of the readings issue, at the value the sweep turns it on with.
 OPTIONS: dict[str, Any] = {
@@ -92,8 +93,10 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
         readings = standard_readings()
     else:
         known = {**{m: {"model": m} for m in MODELS}, **standard_readings()}
+        names = [n.strip() for n in spec.split(",") if n.strip()]
+        check_distinct("--readings", names)
         readings = {}
-        for name in (n.strip() for n in spec.split(",") if n.strip()):
+        for name in names:
             if name not in known:
                 raise ValueError(f"unknown reading {name!r}: give a .toml file, 'standard', "
                                  f"or names from {', '.join(sorted(known))}")
@@ -109,6 +112,7 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
         if not isinstance(methods, list) or not methods or set(methods) - set(METHODS):
             raise ValueError(f"reading {name}: methods must be a list of "
                              f"{', '.join(METHODS)}, got {methods!r}")
+        check_distinct(f"reading {name}: methods", methods)
         for section in SECTION_TABLES:
             if not isinstance(options.get(section, {}), dict):
                 raise ValueError(f"reading {name}: {section} must be a table of "
@@ -173,8 +177,8 @@ class Sweep:
             if not given:
                 return stored
         if stored is None:
-            envs = envs or DEFAULT_ENVS
-            readings = readings or "standard"
+            envs = DEFAULT_ENVS if envs is None else envs
+            readings = "standard" if readings is None else readings
         chosen = stored.readings if readings is None else load_readings(readings)
         grid_profile, envs, methods, runs, seed = grid(stored, profile, envs, methods, runs,
                                                        seed, overrides)

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from conevo.networks import DenseLayout
-from conevo.validation import check_bool, is_finite, is_int, is_real, require
+from conevo.validation import BOUNDED, check_bool, is_bounded, is_int, require
 
 CHOICES: dict[str, tuple[str, ...]] = {
     "build_mode": ("sequential", "two_ended"),
@@ -202,20 +202,21 @@ class TaskParams:
 
 
 def _check_type(name: str, value: Any, default: Any) -> None:
-    """``value`` is of the kind of the option's default (a bool, an integer, a finite number,
-    a string, or as many numbers as the default tuple)."""
+    """``value`` is of the kind of the option's default (a bool, an integer, a bounded number
+    (:func:`~conevo.validation.is_bounded`), a string, or as many bounded numbers as the
+    default tuple)."""
     if isinstance(default, bool):
         check_bool("task", name, value)
     elif isinstance(default, int):
         require(is_int(value), "task", name, value, "an integer")
     elif isinstance(default, float):
-        require(is_finite(value), "task", name, value, "a finite number")
+        require(is_bounded(value), "task", name, value, BOUNDED)
     elif isinstance(default, str):
         require(isinstance(value, str), "task", name, value, "a string")
     else:  # tuples of numbers
         require(isinstance(value, tuple) and len(value) == len(default)
-                and all(is_real(v) for v in value), "task", name, value,
-                f"{len(default)} numbers")
+                and all(is_bounded(v) for v in value), "task", name, value,
+                f"{len(default)} numbers, each {BOUNDED}")
 
 
 #: Named model readings: option sets on top of the defaults; once shipped, a preset never

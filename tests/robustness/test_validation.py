@@ -2,7 +2,9 @@
 
 A refused case is ``(name, setup, culprit)``: ``setup(tmp_path, copy_of, study)`` returns the
 arguments of a conevo command that must exit 2 with one line naming ``culprit``, before
-anything is written.
+anything is written. ``VALUES`` and ``LISTS`` (issue 35) are the numbers that are not finite or
+that over- or underflow the task's sums (decisions P13), through ``--set``, profiles and
+readings files alike, and the lists that are empty or name a value twice.
 """
 
 import json
@@ -60,6 +62,18 @@ def reported_with(name, data):
     return setup
 
 
+def evolve_set(*items, method="neat"):
+    """``conevo evolve`` with ``--set`` items."""
+    sets = [arg for item in items for arg in ("--set", item)]
+    return lambda tmp, copy_of, study: ["evolve", "--method", method, *RUN, *sets,
+                                        "--out", tmp / "run"]
+
+
+def study_with(*options, command="study"):
+    return lambda tmp, copy_of, study: [command, "--profile", "smoke", "--runs", "1",
+                                        "--quiet", *options, "--out", tmp / "s"]
+
+
 def a_word_in_row_3(folder):
     """``metrics.csv`` with a word for the second value of its third row."""
     lines = (folder / "metrics.csv").read_text().splitlines()
@@ -107,9 +121,54 @@ REFUSED = [
     ("--gif without .gif", gif(lambda tmp: tmp / "team.png"), "must end in .gif"),
     ("replay --gif a folder", replay_gif, "is a folder"),
 ]
+VALUES = [
+    ("NaN rewards", evolve_set("rewards=nan,5,10"), "task.rewards"),
+    ("infinite rewards", evolve_set("rewards=inf,5,10"), "task.rewards"),
+    ("rewards that underflow", evolve_set("rewards=1e-320,1e-320,1e-320"), "task.rewards"),
+    ("rewards whose sums overflow", evolve_set("rewards=1e308,1e308,1e308"), "task.rewards"),
+    ("NaN rewards to simulate",
+     lambda tmp, copy_of, study: ["simulate", "--env", "1", "--controller", "scripted",
+                                  "--set", "rewards=nan,5,10"], "task.rewards"),
+    ("a block whose square overflows", evolve_set("task.block_size=1e308"), "task.block_size"),
+    ("a length too large for a float", evolve_set(f"task.d_max={10 ** 400}"), "task.d_max"),
+    ("a delivery credit that overflows", evolve_set("delivery_credit=1e300"),
+     "task.delivery_credit"),
+    ("an infinite NEAT weight clip", evolve_set("neat.weight_clip=inf"), "neat.weight_clip"),
+    ("a NaN in the section not run", evolve_set("neat.weight_clip=nan", method="cone2"),
+     "neat.weight_clip"),
+    ("a CONE-2 range whose draw overflows", evolve_set("cone2.init_range=1e308",
+                                                       method="cone2"), "cone2.init_range"),
+    ("NaN rewards in a profile", with_profile(PROFILE + "rewards = [nan, 5.0, 10.0]\n"),
+     "task.rewards"),
+    ("an infinite CONE-2 option in a profile",
+     with_profile(PROFILE + "[cone2]\nmutation_scale = inf\n"), "cone2.mutation_scale"),
+    ("rewards that overflow in a readings file",
+     with_readings("[big]\nrewards = [1e308, 1e308, 1e308]\n"), "task.rewards"),
+    ("a NaN NEAT option in a readings file",
+     with_readings("[odd]\n[odd.neat]\nweight_coeff = nan\n"), "neat.weight_coeff"),
+]
+LISTS = [
+    ("--envs repeated", study_with("--envs", "1,1"), "--envs gives 1 twice"),
+    ("--methods repeated", study_with("--envs", "1", "--methods", "neat,neat"),
+     "--methods gives 'neat' twice"),
+    ("--envs empty", study_with("--envs", ""), "--envs is empty"),
+    ("--methods empty", study_with("--envs", "1", "--methods", ""), "--methods is empty"),
+    ("reproduce --envs repeated", study_with("--envs", "6,6", command="reproduce"),
+     "--envs gives 6 twice"),
+    ("sweep --envs empty", study_with("--readings", "literal", "--envs", "", command="sweep"),
+     "--envs is empty"),
+    ("sweep --readings repeated",
+     study_with("--readings", "literal,literal", "--envs", "1", command="sweep"),
+     "--readings gives 'literal' twice"),
+    ("sweep --readings empty", study_with("--readings", "", "--envs", "1", command="sweep"),
+     "--readings is empty"),
+    ("a reading's methods repeated", with_readings('[r]\nmethods = ["neat", "neat"]\n'),
+     "reading r: methods gives 'neat' twice"),
+]
 
 
-@pytest.mark.parametrize("name, setup, culprit", REFUSED, ids=[c[0] for c in REFUSED])
+@pytest.mark.parametrize("name, setup, culprit", REFUSED + VALUES + LISTS,
+                         ids=[c[0] for c in REFUSED + VALUES + LISTS])
 def test_bad_options_and_files_are_named(name, setup, culprit, tmp_path, copy_of, study,
                                          conevo):
     code, _, err = conevo(*setup(tmp_path, copy_of, study))
