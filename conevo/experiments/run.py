@@ -257,7 +257,7 @@ class Run:
                 progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
         """Run to the last generation (from the newest good checkpoint when resuming)."""
         output_folder(self.folder)
-        with FolderLock(self.folder):
+        with FolderLock(self.folder, ("checkpoints",)):
             clear_leftovers(self.folder, self.folder / "checkpoints")
             started_on = self._prepare(resume)
             if resume and (self.final_path.exists()

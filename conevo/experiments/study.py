@@ -194,7 +194,8 @@ class Study:
         sorted results rows. ``start_runs=False`` evaluates the controls of the runs finished
         so far and starts none (to report a study in progress; a later call finishes it)."""
         output_folder(self.out)
-        with FolderLock(self.out):
+        with FolderLock(self.out, ("controls", "runs", *(Path(s.folder).relative_to(self.out)
+                                                          for s in self.specs))):
             clear_leftovers(self.out, self.out / "controls")
             self.prepare(resume)
             rows = self.finished()

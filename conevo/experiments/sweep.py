@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from conevo.experiments.config import METHODS
+from conevo.experiments.folders import refuse_links
 from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.study import Study, grid, grid_options
 from conevo.storage import output_folder, output_path, parse_toml, read_text
@@ -222,6 +223,7 @@ class Sweep:
         from conevo.analysis.readings import write_summary
 
         output_folder(self.out)
+        refuse_links(self.out, ["readings", *(Path("readings") / n for n in self.studies)])
         self.prepare(resume)
         done = 0
         for study in self.studies.values():
