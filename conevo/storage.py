@@ -8,6 +8,11 @@ UTF-8 text, fails to parse, is nested deeper than :data:`MAX_DEPTH`, has the wro
 fails its checksum raises ``ValueError`` naming it, and is never silently used; an
 operating-system error while writing (a full disk, a read-only folder) is an ``OSError`` naming
 the file that could not be written.
+
+Seals. A JSON record may carry a seal (:func:`sealed`): the SHA-256 of its own content and of
+files beside it, so that an edit of any of them is found (:func:`check_seal`, a
+:class:`SealError` naming the file that changed). Which files carry one, and what a file without one
+may be taken for, is :mod:`conevo.seals`.
 """
 
 from __future__ import annotations
@@ -40,7 +45,6 @@ if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
-
 
 
 def is_temporary(path: str | Path) -> bool:
@@ -202,16 +206,31 @@ def file_digest(path: str | Path) -> str:
 
 
 def _object_digest(obj: dict[str, Any]) -> str:
-    body = {k: v for k, v in obj.items() if k != _CHECKSUM}
-    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+    return hashlib.sha256(json.dumps(without_seal(obj), sort_keys=True).encode()).hexdigest()
 
 
-def sealed(obj: dict[str, Any], folder: str | Path, files: tuple[str, ...]) -> dict[str, Any]:
-    """``obj`` with a seal: the SHA-256 of its own content and of each of ``files`` (names in
-    ``folder``), so that an edit of any of them after the seal is found by :func:`check_seal`.
-    A finished run seals its result files this way (a committed run may be edited by hand)."""
-    seal = {name: file_digest(Path(folder) / name) for name in files}
+class SealError(ValueError):
+    """A sealed file that changed, or lost its seal, after it was written; ``path`` is that
+    file."""
+
+    def __init__(self, path: Path, message: str) -> None:
+        super().__init__(message)
+        self.path = path
+
+
+def sealed(obj: dict[str, Any], folder: str | Path, files: tuple[str, ...] = ()
+           ) -> dict[str, Any]:
+    """``obj`` with a seal: the SHA-256 of its own content and of each of ``files`` (paths
+    relative to ``folder``, the folder ``obj`` is written into), so that an edit of any of them
+    after the seal is found by :func:`check_seal`."""
+    seal = {name: file_digest(_beside(Path(folder), name)) for name in files}
     return {**obj, _CHECKSUM: {**seal, "": _object_digest(obj)}}
+
+
+def _beside(folder: Path, name: str) -> Path:
+    """The file ``name`` (a path relative to ``folder``, ``../study.json`` for one) without
+    ``..`` in it, so that it is found whether or not ``folder`` exists yet."""
+    return Path(os.path.normpath(folder / name))
 
 
 def is_sealed(obj: dict[str, Any]) -> bool:
@@ -219,23 +238,41 @@ def is_sealed(obj: dict[str, Any]) -> bool:
     return _CHECKSUM in obj
 
 
-def check_seal(path: str | Path, obj: dict[str, Any]) -> bool:
-    """Verify the seal of the JSON object ``obj`` read from ``path`` (its files lie in the same
-    folder): ``False`` if it has none (written before seals existed), ``True`` if it and every
-    sealed file are as they were; otherwise ``ValueError`` naming the file that changed."""
+def check_seal(path: str | Path, obj: dict[str, Any], required: str | None = None) -> bool:
+    """Verify the seal of the JSON object ``obj`` read from ``path`` (its files are named
+    relative to its folder): ``True`` if it and every sealed file are as they were, ``False``
+    if it has none and none is ``required`` (``required`` says why one is: the message of
+    the :class:`SealError` raised without one); a :class:`SealError` naming the file that
+    changed or is missing otherwise."""
     path = Path(path)
     seal = obj.get(_CHECKSUM)
     if seal is None:
+        if required is not None:
+            raise SealError(path, f"damaged file {path}: it carries no seal, although "
+                                  f"{required} (removed by an edit?)")
         return False
     if not isinstance(seal, dict) or not all(isinstance(v, str) for v in seal.values()):
-        raise ValueError(f"damaged file {path}: its checksum is not a table of digests")
+        raise SealError(path, f"damaged file {path}: its checksum is not a table of digests")
     if seal.get("") != _object_digest(obj):
-        raise ValueError(f"damaged file {path}: checksum mismatch (edited after it was written)")
+        raise SealError(path, f"damaged file {path}: checksum mismatch (edited after it was "
+                              "written)")
     for name, digest in seal.items():
-        if name and file_digest(path.parent / name) != digest:
-            raise ValueError(f"damaged file {path.parent / name}: checksum mismatch (edited "
-                             f"after {path.name} was written)")
+        if not name:
+            continue
+        other = _beside(path.parent, name)
+        try:
+            changed = file_digest(other) != digest
+        except ValueError as exc:
+            raise SealError(other, str(exc)) from None
+        if changed:
+            raise SealError(other, f"damaged file {other}: checksum mismatch (edited after "
+                                   f"{path.name} was written)")
     return True
+
+
+def without_seal(obj: dict[str, Any]) -> dict[str, Any]:
+    """``obj`` less its seal: what it records."""
+    return {k: v for k, v in obj.items() if k != _CHECKSUM}
 
 
 def read_csv(path: str | Path, columns: tuple[str, ...]) -> list[dict[str, str]]:

@@ -7,18 +7,27 @@ runs), ``results.csv`` (one row per finished run), ``runs/<run>/`` with ``config
 checked up front, so that a damaged or missing file stops the analysis with an error naming it
 before anything is written. Run folders are found by name under ``runs/``, so a study folder
 may be moved.
+
+Every file a verdict reads is sealed or checked against one that is (:mod:`conevo.seals`):
+``final.json``'s seal vouches for the run's ``config.json``, ``metrics.csv`` and team;
+``study.json``, the controls and ``homogeneous.json`` carry their own; ``results.csv`` must copy
+the ``final.json`` of every run it lists, value for value, and list every finished run. A file
+edited after it was written is refused, naming it. A file without a seal is taken only where
+its record shows that a conevo older than seals wrote it, and is then named on stderr.
 """
 
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from conevo.storage import check_seal, load_object, read_csv
+from conevo.seals import COOPERATION_KEYS, final_requirement, older_note, requirement
+from conevo.storage import check_seal, is_sealed, load_object, read_csv
 
 METHODS = ("cone2", "neat")
 METHOD_NAMES = {"cone2": "CONE-2", "neat": "NEAT"}
@@ -32,7 +41,7 @@ FINAL_FIELDS = ("method", "env", "team_fitness", "team_size", "populations", "ev
                 "robot_steps", "wall_s", "grips", "switches", "hold_steps")
 #: Cooperation keys of ``final.json`` (per-lifetime means of the fittest team's evaluation);
 #: absent from runs finished by a conevo that did not record cooperation.
-COOPERATION_FIELDS = ("cooperative_joins", "co_hold_steps", "cooperative_fitness")
+COOPERATION_FIELDS = COOPERATION_KEYS
 
 
 @dataclass(frozen=True)
@@ -94,7 +103,7 @@ class StudyResults:
 
 
 def load_study(folder: str | Path) -> StudyResults:
-    """Read and check every file of a study folder the analysis needs."""
+    """Read and check every file of a study folder the analysis needs (module docstring)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise FileNotFoundError(f"no such study folder: {folder}")
@@ -102,32 +111,41 @@ def load_study(folder: str | Path) -> StudyResults:
     if not study_path.exists():
         raise ValueError(f"{folder} is not a study folder (no study.json)")
     record = load_object(study_path, ("profile", "seed", "runs"))
+    older = [] if check_seal(study_path, record) else ["study.json"]
     try:
         profile, seed = record["profile"], int(record["seed"])
         planned = {(int(r["env"]), str(r["method"]), int(r["run"])): Path(r["folder"]).name
                    for r in record["runs"]}
     except (KeyError, TypeError, ValueError) as exc:
         raise ValueError(f"damaged file {study_path}: {type(exc).__name__} {exc}") from None
-    runs = []
+    runs, records = [], {}
     results_path = folder / "results.csv"
-    for key, fitness in read_results(results_path).items():
+    listed = read_results(results_path)
+    for key, row in listed.items():
         if key not in planned:
             raise ValueError(f"damaged file {results_path}: run {key} is not in study.json")
-        run = _load_run(folder / "runs" / planned[key], key)
-        if not math.isclose(run.team_fitness, fitness, rel_tol=1e-9, abs_tol=1e-12):
-            raise ValueError(f"{results_path} and {run.folder / 'final.json'} disagree on "
-                             f"the team fitness of run {key}")
+        run, records[planned[key]] = _load_run(folder / "runs" / planned[key], key)
+        _check_row(row, run, results_path)
+        older += [f"runs/{planned[key]}/{name}" for name, obj in (
+            ("final.json", run.final), ("homogeneous.json", run.homogeneous))
+            if obj is not None and not is_sealed(obj)]
         runs.append(run)
+    for key in sorted(set(planned) - set(listed)):
+        _check_unlisted(folder / "runs" / planned[key], results_path)
     runs.sort(key=lambda r: (r.env, METHODS.index(r.method), r.run))
     envs = sorted({k[0] for k in planned})
-    controls = folder / "controls"
-    records = {r.folder.name: load_object(r.folder / "config.json", ("config",)) for r in runs}
     check_one_reading(records)
+    required = requirement(record, "study.json")
+    controls = {kind: _optional_controls(folder / "controls", kind, envs, required)
+                for kind in ("floor", "ceiling")}
+    older += [f"controls/{kind}_env{env:02d}.json" for kind, found in controls.items()
+              for env, control in found.items() if not is_sealed(control)]
+    if older:
+        sys.stderr.write(older_note(folder, older))
     run_record = records[runs[0].folder.name] if runs else {}
     return StudyResults(
         folder=folder, profile=profile, seed=seed, planned=sorted(planned), runs=runs,
-        floors=_optional_controls(controls, "floor", envs),
-        ceilings=_optional_controls(controls, "ceiling", envs), run_record=run_record)
+        floors=controls["floor"], ceilings=controls["ceiling"], run_record=run_record)
 
 
 def check_one_reading(records: dict[str, dict[str, Any]]) -> None:
@@ -160,32 +178,70 @@ def check_one_reading(records: dict[str, dict[str, Any]]) -> None:
                                  "must share one reading")
 
 
-def read_results(path: Path) -> dict[tuple[int, str, int], float]:
-    """The team fitness of every row of a ``results.csv`` by (env, method, run), checked."""
+def read_results(path: Path) -> dict[tuple[int, str, int], dict[str, str]]:
+    """The rows of a ``results.csv`` by (env, method, run), checked."""
     if not path.exists():
         raise ValueError(f"{path} is missing: the study has not started, or this is not a "
                          "study folder")
-    rows: dict[tuple[int, str, int], float] = {}
+    rows: dict[tuple[int, str, int], dict[str, str]] = {}
     for line, row in enumerate(read_csv(path, RESULT_FIELDS), start=2):
         try:
             key = (int(row["env"]), row["method"], int(row["run"]))
-            fitness = float(row["team_fitness"])
+            float(row["team_fitness"])
         except (TypeError, ValueError):
             raise ValueError(f"damaged file {path}, line {line}: {row}") from None
         if key[1] not in METHODS:
             raise ValueError(f"damaged file {path}, line {line}: method {key[1]!r}")
         if key in rows:
             raise ValueError(f"damaged file {path}, line {line}: run {key} listed twice")
-        rows[key] = fitness
+        rows[key] = row
     return rows
 
 
-def _load_run(folder: Path, key: tuple[int, str, int]) -> RunResult:
+def _check_row(row: dict[str, str], run: RunResult, path: Path) -> None:
+    """``results.csv``'s row of ``run`` holds the values of its ``final.json`` (an empty cell
+    where a conevo that did not record cooperation left the key out)."""
+    for column, cell in row.items():
+        if column in ("env", "method", "run"):
+            continue
+        value = run.final.get(column)
+        if not (cell == "" if value is None else _same_number(cell, value)):
+            raise ValueError(f"{path} and {run.folder / 'final.json'} disagree on the "
+                             f"{column} of run {(run.env, run.method, run.run)}")
+
+
+def _same_number(cell: str, value: Any) -> bool:
+    """Whether the CSV ``cell`` holds the number ``value`` (as CSV writes it, exactly)."""
+    try:
+        return float(cell) == float(value)
+    except (TypeError, ValueError):
+        return False
+
+
+def _check_unlisted(folder: Path, path: Path) -> None:
+    """A planned run that ``results.csv`` does not list has not finished: refuse a study whose
+    ``results.csv`` leaves out a run whose sealed ``final.json`` says it has."""
+    final_path = folder / "final.json"
+    if not final_path.exists():
+        return
+    try:
+        final = load_object(final_path)
+        check_seal(final_path, final, final_requirement(
+            final, load_object(folder / "config.json")))
+    except ValueError:
+        return  # damaged: not finished (a resume of the study recreates or redoes it)
+    raise ValueError(f"{path} does not list {folder.name}, which has finished: resume the "
+                     "study (conevo study --resume) to bring results.csv up to date")
+
+
+def _load_run(folder: Path, key: tuple[int, str, int]) -> tuple[RunResult, dict[str, Any]]:
+    """A finished run, checked, and the record of its ``config.json``."""
     final_path = folder / "final.json"
     if not final_path.exists():
         raise ValueError(f"{final_path} is missing but results.csv lists the run as finished")
     final = load_object(final_path, FINAL_FIELDS)
-    check_seal(final_path, final)
+    record = load_object(folder / "config.json", ("config",))
+    check_seal(final_path, final, final_requirement(final, record))
     if (final["env"], final["method"]) != key[:2]:
         raise ValueError(f"{final_path} belongs to env {final['env']} {final['method']}, "
                          f"not to the run {key} of results.csv")
@@ -194,11 +250,14 @@ def _load_run(folder: Path, key: tuple[int, str, int]) -> RunResult:
         if name in final:
             _number(final, name, final_path)
     homogeneous = None
-    if key[1] == "cone2" and (folder / "homogeneous.json").exists():
-        homogeneous = load_object(folder / "homogeneous.json", ("team_fitness",))
-        _fitness(homogeneous, folder / "homogeneous.json")
-    return RunResult(env=key[0], method=key[1], run=key[2], folder=folder, final=final,
-                     metrics=read_metrics(folder / "metrics.csv"), homogeneous=homogeneous)
+    path = folder / "homogeneous.json"
+    if key[1] == "cone2" and path.exists():
+        homogeneous = load_object(path, ("team_fitness",))
+        check_seal(path, homogeneous, requirement(record, "config.json"))
+        _fitness(homogeneous, path)
+    run = RunResult(env=key[0], method=key[1], run=key[2], folder=folder, final=final,
+                    metrics=read_metrics(folder / "metrics.csv"), homogeneous=homogeneous)
+    return run, record
 
 
 def read_metrics(path: Path) -> dict[str, np.ndarray]:
@@ -214,13 +273,16 @@ def read_metrics(path: Path) -> dict[str, np.ndarray]:
     return {c: table[:, i] for i, c in enumerate(METRIC_FIELDS)}
 
 
-def _optional_controls(folder: Path, kind: str, envs: list[int]) -> dict[int, dict[str, Any]]:
-    """The ``kind`` control of every environment that has one (damaged ones raise)."""
+def _optional_controls(folder: Path, kind: str, envs: list[int], required: str | None
+                       ) -> dict[int, dict[str, Any]]:
+    """The ``kind`` control of every environment that has one (damaged or edited ones raise;
+    ``required`` says why each must carry a seal, None where an older conevo wrote them)."""
     found = {}
     for env in envs:
         path = folder / f"{kind}_env{env:02d}.json"
         if path.exists():
             found[env] = load_object(path, ("team_fitness",))
+            check_seal(path, found[env], required)
             _fitness(found[env], path, missing_ok=kind == "ceiling")
     return found
 

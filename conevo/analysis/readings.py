@@ -6,7 +6,8 @@ and a one-sided Welch t-test of the runs against the floor's random teams (H1: e
 random); then the same for cooperation: cooperative joins per lifetime of the fittest teams
 (joins that required 2 or 3 robots), co-held block-steps per lifetime, the team fitness
 earned by cooperative joins, and the test of the joins against those of the random teams.
-Columns a sweep written before conevo recorded cooperation cannot fill are NaN.
+Columns a sweep written before conevo recorded cooperation cannot fill are NaN. The summary is
+written from studies checked as the report checks them (:func:`write_summary`).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from conevo.analysis.loading import load_study
 from conevo.analysis.statistics import p_greater, welch
 from conevo.storage import atomic_write, load_json
 
@@ -201,8 +203,13 @@ def heat_map(path: Path, rows: list[dict[str, Any]]) -> None:
 
 def write_summary(sweep: str | Path, names: list[str]) -> Path:
     """Write ``readings.csv``, ``gaps.csv`` and ``readings.png`` into the sweep folder;
-    returns the path of ``readings.csv``."""
+    returns the path of ``readings.csv``. Every reading's study with results is read and
+    checked first as the report reads it (:func:`~conevo.analysis.loading.load_study`: sealed
+    runs and controls, ``results.csv`` copying them), so an edited file stops the summary."""
     sweep = Path(sweep)
+    for name in names:
+        if (sweep / "readings" / name / "results.csv").exists():
+            load_study(sweep / "readings" / name)
     rows = summarise(sweep, names)
     write_csv(sweep / "readings.csv", rows)
     write_csv(sweep / "gaps.csv", method_gaps(sweep, names), GAP_COLUMNS)

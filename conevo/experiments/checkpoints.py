@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import re
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -76,12 +77,12 @@ def checkpoint_path(folder: Path, generation: int) -> Path:
     return folder / f"gen_{generation:06d}.npz"
 
 
-def newest_good(folder: Path, run: str) -> tuple[int, dict[str, Any]] | None:
-    """The newest checkpoint of run ``run`` (a configuration fingerprint) that loads, as
-    ``(generation, state)``; damaged ones, and those of another run or generation, are named
-    on stderr and skipped."""
+def good_checkpoints(folder: Path, run: str) -> Iterator[tuple[int, dict[str, Any]]]:
+    """The checkpoints of run ``run`` (a configuration fingerprint) that load, newest first,
+    as ``(generation, state)``; damaged ones, and those of another run or generation, are
+    named on stderr and skipped."""
     if not folder.is_dir():
-        return None
+        return
     found = sorted(((int(m.group(1)), p) for p in folder.iterdir()
                     if (m := _NAME.search(p.name))), reverse=True)
     for generation, path in found:
@@ -97,5 +98,4 @@ def newest_good(folder: Path, run: str) -> tuple[int, dict[str, Any]] | None:
             sys.stderr.write(f"conevo: skipping {path}: it holds generation "
                              f"{state.get('generation')}, not {generation}\n")
         else:
-            return generation, state
-    return None
+            yield generation, state

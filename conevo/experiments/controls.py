@@ -13,6 +13,12 @@
   scripted team that never puts two robots on a block (``solo_team_fitness``).
 
 Every value is a mean normalised team fitness (lambda = 0) over ``eval_lifetimes`` lifetimes.
+
+Each control is sealed with what it was computed for: a floor or ceiling with the study's
+``study.json``, a homogeneous control with its run's ``fittest_team.npz``; one that was edited,
+or copied from elsewhere, is named and evaluated again. One without a seal is taken as it is
+where its record (``study.json``, the run's ``config.json``) carries none either: an older
+conevo wrote it (decisions P12).
 """
 
 from __future__ import annotations
@@ -27,7 +33,8 @@ import numpy as np
 from conevo.experiments.config import RunConfig, resolve
 from conevo.experiments.run import evaluate_team, outcome_summary, stream
 from conevo.experiments.teamfile import load_team
-from conevo.storage import load_object, save_json
+from conevo.seals import requirement
+from conevo.storage import check_seal, is_sealed, load_object, save_json, sealed
 from conevo.task import engine
 from conevo.task.environments import get_environment
 from conevo.task.random_team import random_team_batch
@@ -40,22 +47,32 @@ from conevo.task.trials import Trials
 FLOOR_TEAMS = 20
 
 
-def _once(path: Path, compute: Callable[[], dict[str, Any]]) -> dict[str, Any]:
-    """The result stored at ``path``, or ``compute()`` stored there first (so a re-run of a
-    study, or of its report, evaluates each control once); a damaged one is named and
-    computed again (a control is seeded: the same values come back)."""
+#: What a control's seal covers beside itself (paths from its folder), by where it lies.
+STUDY_SEAL = ("../study.json",)
+RUN_SEAL = ("fittest_team.npz",)
+
+
+def _once(path: Path, compute: Callable[[], dict[str, Any]], files: tuple[str, ...],
+          required: str | None) -> dict[str, Any]:
+    """The result stored at ``path``, or ``compute()`` stored there first, sealed with
+    ``files`` (so a re-run of a study, or of its report, evaluates each control once); a
+    damaged or edited one (or one without a seal, where ``required`` says why it needs one)
+    is named and computed again (a control is seeded: the same values come back)."""
     if path.exists():
         try:
-            return load_object(path, ("team_fitness",))
+            result = load_object(path, ("team_fitness",))
+            check_seal(path, result, required)
+            return result
         except ValueError as exc:
             sys.stderr.write(f"conevo: {exc}; evaluating it again\n")
-    result = compute()
+    result = sealed(compute(), path.parent, files)
     save_json(path, result)
     return result
 
 
 def homogeneous_control(cfg: RunConfig, run_folder: Path) -> dict[str, Any]:
     """The homogeneous re-run of one CONE-2 run's fittest team (written next to it)."""
+    record = load_object(run_folder / "config.json")
 
     def compute() -> dict[str, Any]:
         team = load_team(run_folder / "fittest_team.npz")
@@ -66,11 +83,14 @@ def homogeneous_control(cfg: RunConfig, run_folder: Path) -> dict[str, Any]:
         return {"env": cfg.env, "seed": cfg.seed, "controller": pick,
                 "team_size": int(rows.size), **outcome_summary(out, int(rows.size))}
 
-    return _once(run_folder / "homogeneous.json", compute)
+    return _once(run_folder / "homogeneous.json", compute, RUN_SEAL,
+                 requirement(record, "config.json"))
 
 
-def random_floor(cfg: RunConfig, folder: Path, seed: int) -> dict[str, Any]:
-    """Random-controller teams in ``cfg.env``: the fitness evolution must beat."""
+def random_floor(cfg: RunConfig, folder: Path, seed: int, required: str | None = None
+                 ) -> dict[str, Any]:
+    """Random-controller teams in ``cfg.env``: the fitness evolution must beat (``folder``
+    is the study's ``controls``; ``required``: why a stored one must carry a seal)."""
 
     def compute() -> dict[str, Any]:
         rng = np.random.default_rng(np.random.SeedSequence([seed, cfg.env, 7]))
@@ -86,13 +106,15 @@ def random_floor(cfg: RunConfig, folder: Path, seed: int) -> dict[str, Any]:
                 "cooperative_joins_per_team": coop.tolist(),
                 "co_hold_steps_per_team": out.co_hold_steps.mean(axis=1).tolist()}
 
-    return _once(folder / f"floor_env{cfg.env:02d}.json", compute)
+    return _once(folder / f"floor_env{cfg.env:02d}.json", compute, STUDY_SEAL, required)
 
 
-def scripted_ceiling(cfg: RunConfig, folder: Path, seed: int) -> dict[str, Any]:
-    """The scripted team in ``cfg.env``: what the rules allow within a lifetime."""
+def scripted_ceiling(cfg: RunConfig, folder: Path, seed: int, required: str | None = None
+                     ) -> dict[str, Any]:
+    """The scripted team in ``cfg.env``: what the rules allow within a lifetime (``folder``
+    and ``required`` as for :func:`random_floor`)."""
     return _once(folder / f"ceiling_env{cfg.env:02d}.json",
-                 lambda: _scripted(cfg, seed))
+                 lambda: _scripted(cfg, seed), STUDY_SEAL, required)
 
 
 def _scripted(cfg: RunConfig, seed: int) -> dict[str, Any]:
@@ -120,14 +142,20 @@ def _scripted(cfg: RunConfig, seed: int) -> dict[str, Any]:
     return result
 
 
-def study_controls(profile: dict[str, Any], specs: list, seed: int, out: Path) -> None:
-    """Every control of a study: floors and ceilings per environment, and the homogeneous
-    re-run of every finished CONE-2 run."""
-    folder = out / "controls"
+def study_controls(profile: dict[str, Any], specs: list, seed: int, out: Path,
+                   record: dict[str, Any]) -> list[str]:
+    """Every control of a study (``record``: its ``study.json``): floors and ceilings per
+    environment, and the homogeneous re-run of every finished CONE-2 run. Returns the
+    controls taken without a seal, as paths from ``out`` (an older conevo wrote them)."""
+    folder, required = out / "controls", requirement(record, "study.json")
+    results = {}
     for env in sorted({s.env for s in specs}):
         cfg = resolve(profile, specs[0].method, env, seed)
-        random_floor(cfg, folder, seed)
-        scripted_ceiling(cfg, folder, seed)
+        results[f"controls/floor_env{env:02d}.json"] = random_floor(cfg, folder, seed, required)
+        results[f"controls/ceiling_env{env:02d}.json"] = scripted_ceiling(cfg, folder, seed,
+                                                                          required)
     for s in specs:
         if s.method == "cone2" and (Path(s.folder) / "final.json").exists():
-            homogeneous_control(resolve(profile, s.method, s.env, s.seed), Path(s.folder))
+            results[f"{Path(s.folder).relative_to(out)}/homogeneous.json"] = \
+                homogeneous_control(resolve(profile, s.method, s.env, s.seed), Path(s.folder))
+    return [name for name, result in results.items() if not is_sealed(result)]

@@ -11,6 +11,9 @@ evaluation drew them (see :mod:`conevo.experiments.run`), so the replay must sco
 ``final.json`` recorded for that lifetime, and says whether it does. With ``seed`` the scene
 is a fresh one drawn from ``numpy.random.default_rng(seed)``.
 
+The run must be finished and whole: its ``final.json`` belongs to it and its seal vouches for
+the team, the configuration and the metrics (a team copied from another run is refused).
+
 The labels. ``evaluation`` (default) colours robots by the labels of the run's evaluation
 lifetimes (``final.json``, as in Table IV); ``lifetime`` by the grips of the replayed lifetime
 alone.
@@ -19,15 +22,23 @@ alone.
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from conevo.analysis.specialization import team_behaviour
-from conevo.experiments.run import load_config, outcome_summary, stream
+from conevo.experiments.run import (
+    FINAL_IDENTITY,
+    finished_result,
+    load_config,
+    outcome_summary,
+    stream,
+)
 from conevo.experiments.teamfile import load_team
-from conevo.storage import load_object
+from conevo.seals import older_note
+from conevo.storage import is_sealed
 from conevo.task import reference
 from conevo.task.animation import Recorder, check_gif_path, render_gif
 from conevo.task.environments import get_environment
@@ -53,7 +64,12 @@ def replay(run_dir: str | Path, gif: str | Path, seed: int | None = None,
     if not (run_dir / "final.json").exists():
         raise ValueError(f"{run_dir} holds no final.json: the run has not finished")
     cfg = load_config(run_dir, same_version=False)[0]
-    final = load_object(run_dir / "final.json", ("team_fitness_per_lifetime", "grips"))
+    final = finished_result(run_dir, {k: getattr(cfg, k) for k in FINAL_IDENTITY})
+    if not is_sealed(final):
+        sys.stderr.write(older_note(run_dir, ["final.json"]))
+    for key in ("team_fitness_per_lifetime", "grips"):
+        if key not in final:
+            raise ValueError(f"damaged file {run_dir / 'final.json'}: no {key!r}")
     team = load_team(run_dir / "fittest_team.npz")
     env = get_environment(cfg.env)
     if seed is None:

@@ -4,7 +4,9 @@ A run keeps its configuration in ``config.json``, a study in ``study.json``, a s
 ``sweep.json``, each with the version of conevo that wrote it. Resuming continues from that
 configuration: an option given again must agree with it, and those that do not are named
 (:func:`refuse_changes`); a folder without the file, a file of another version, or a damaged
-one stops the resume with one line naming the folder (:func:`read_record`).
+one stops the resume with one line naming the folder (:func:`read_record`). Each record is
+sealed when written (:func:`conevo.storage.sealed`), so an edit of it is found; a record
+without a seal is one an older conevo wrote (decisions P12).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from conevo import __version__
-from conevo.storage import load_object, save_json
+from conevo.storage import check_seal, load_object, save_json, sealed
 
 #: How many differing options a refusal names before it counts the rest.
 SHOWN = 4
@@ -24,12 +26,14 @@ SHOWN = 4
 def read_record(folder: Path, name: str, what: str, keys: tuple[str, ...] = (),
                 same_version: bool = True) -> dict[str, Any]:
     """The JSON object ``folder/name`` with ``keys`` that describes the ``what`` (run, study,
-    sweep) in ``folder``; with ``same_version``, written by this version of conevo (a record
-    older than the version field counts as this version's)."""
+    sweep) in ``folder``, its seal checked (an edited record is refused, naming it); with
+    ``same_version``, written by this version of conevo (a record older than the version
+    field counts as this version's)."""
     path = folder / name
     if not path.is_file():
         raise ValueError(f"{folder} holds no {what} (no {name})")
     record = load_object(path, keys)
+    check_seal(path, record)
     version = record.get("version", __version__)
     if same_version and version != __version__:
         raise ValueError(f"{folder} holds a {what} of conevo {version}, this is conevo "
@@ -39,16 +43,19 @@ def read_record(folder: Path, name: str, what: str, keys: tuple[str, ...] = (),
 
 def write_or_check(folder: Path, name: str, what: str, resume: bool, record: dict[str, Any],
                    options: dict[str, Any], stored_options: Callable[[], dict[str, Any]]
-                   ) -> None:
-    """Write ``record`` (with this version) as ``folder/name`` for a new ``what``; where the
-    folder holds one already, refuse unless resuming, and refuse ``options`` that differ
-    from the stored ones (``stored_options()``)."""
-    if (folder / name).exists():
+                   ) -> dict[str, Any]:
+    """Write ``record`` (with this version, sealed) as ``folder/name`` for a new ``what``;
+    where the folder holds one already, refuse unless resuming, and refuse ``options`` that
+    differ from the stored ones (``stored_options()``). Returns the record in the folder."""
+    path = folder / name
+    if path.exists():
         if not resume:
             raise ValueError(f"{folder} already holds a {what}: use --resume, or another --out")
         refuse_changes(folder, what, stored_options(), options)
-        return
-    save_json(folder / name, {**record, "version": __version__})
+        return load_object(path)
+    stored = sealed({**record, "version": __version__}, folder)
+    save_json(path, stored)
+    return stored
 
 
 def flatten(options: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

@@ -14,9 +14,14 @@ is the fittest follows ``run.reeval_lifetimes`` (:mod:`conevo.experiments.fittes
 
 Files in the run folder: ``config.json``, ``metrics.csv`` (one row per generation),
 ``checkpoints/gen_NNNNNN.npz``, and at the end ``final.json`` and ``fittest_team.npz``. The
-folder is held by one process at a time (:mod:`conevo.experiments.folders`); a run is finished
-when both result files load and belong to it, and a resume recreates a missing or damaged one
-from the final checkpoint, exactly as the run first wrote it.
+folder is held by one process at a time (:mod:`conevo.experiments.folders`). ``config.json`` is
+sealed when written, ``final.json`` with the checksums of the run's files
+(:data:`SEALED_FILES`). A run is finished when both result files load, belong to it and match
+their seal; a resume recreates a missing or damaged one from the final checkpoint, exactly as
+the run first wrote it, refuses a finished run whose results or configuration were edited
+(:class:`EditedRun`: it never overwrites one), and redoes a run whose ``metrics.csv`` was
+edited or lost from the newest checkpoint whose rows it still holds, or from the start
+(decisions P12).
 """
 
 from __future__ import annotations
@@ -34,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from conevo import __version__
-from conevo.experiments.checkpoints import checkpoint_path, newest_good, save_state
+from conevo.experiments.checkpoints import checkpoint_path, good_checkpoints, save_state
 from conevo.experiments.config import RunConfig, apply_overrides, load_profile, resolve
 from conevo.experiments.fittest import REEVALUATION_STREAM, Reevaluated, compact_team
 from conevo.experiments.folders import FolderLock, clear_leftovers, stray_files
@@ -42,15 +47,19 @@ from conevo.experiments.methods import make_method
 from conevo.experiments.provenance import git_commit, software_stack, stack_changes
 from conevo.experiments.resume import flatten, read_record, refuse_changes
 from conevo.experiments.teamfile import load_team, save_team
+from conevo.seals import final_requirement, older_note
 from conevo.storage import (
+    SealError,
     atomic_write,
     check_seal,
+    is_sealed,
     load_object,
     output_folder,
     output_path,
     read_csv,
     save_json,
     sealed,
+    without_seal,
 )
 from conevo.task import engine
 from conevo.task.environments import get_environment
@@ -66,8 +75,26 @@ CLOCK_COLUMNS = ("wall_s",)
 #: Keys of ``final.json`` that say which run wrote it.
 FINAL_IDENTITY = ("method", "env", "seed", "generations")
 #: The files of a finished run whose checksums ``final.json`` carries (with its own), so that a
-#: committed run edited by hand is found and run again, never used.
+#: committed run edited by hand is found, never used.
 SEALED_FILES = ("config.json", "metrics.csv", "fittest_team.npz")
+
+
+class EditedRun(ValueError):
+    """A finished run whose results or configuration changed after it finished: named, and
+    never overwritten (what a resume says then: :data:`NEVER_OVERWRITTEN`)."""
+
+
+NEVER_OVERWRITTEN = ("a finished run is never overwritten; restore the file, or move the run "
+                     "folder away to run the run again")
+
+
+class StaleMetrics(ValueError):
+    """A finished run whose ``metrics.csv`` changed or was lost after it finished: its
+    ``final`` holds the results a redo must give again."""
+
+    def __init__(self, message: str, final: dict[str, Any]) -> None:
+        super().__init__(message)
+        self.final = final
 
 
 def stream(seed: int, *key: int) -> np.random.Generator:
@@ -110,11 +137,13 @@ def read_metrics(path: Path) -> list[dict[str, Any]]:
 
 
 def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
-    """``final.json`` of the finished run in ``folder``; ``ValueError`` naming the file when
-    it or ``fittest_team.npz`` is missing, damaged, written by another run (``identity``
-    gives the :data:`FINAL_IDENTITY` values the run must have), or when it or one of the
-    :data:`SEALED_FILES` changed after the run finished (a ``final.json`` written before
-    seals existed has none and is taken as it is)."""
+    """``final.json`` of the finished run in ``folder`` (one without a seal only where an
+    older conevo wrote it, :func:`conevo.seals.final_requirement`). Not finished, a
+    ``ValueError`` naming the file: it or ``fittest_team.npz`` is missing, damaged, or written
+    by another run (``identity`` gives the :data:`FINAL_IDENTITY` values the run must have).
+    Finished but changed since: :class:`EditedRun` where ``final.json`` lacks the seal it
+    needs or it, the team or ``config.json`` differ from it, :class:`StaleMetrics` where
+    ``metrics.csv`` does."""
     path = folder / "final.json"
     if not path.exists():
         raise ValueError(f"{path} is missing")
@@ -123,11 +152,16 @@ def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
     if wrong:
         raise ValueError(f"{path} belongs to another run ({wrong[0]} {final[wrong[0]]!r}, "
                          f"not {identity[wrong[0]]!r})")
-    check_seal(path, final)
+    team = folder / "fittest_team.npz"
+    if not team.exists():
+        raise ValueError(f"{team} is missing")
+    load_team(team)
     try:
-        load_team(folder / "fittest_team.npz")
-    except FileNotFoundError as exc:
-        raise ValueError(str(exc)) from None
+        check_seal(path, final, final_requirement(final, load_object(folder / "config.json")))
+    except SealError as exc:
+        if exc.path.name == "metrics.csv":
+            raise StaleMetrics(str(exc), final) from None
+        raise EditedRun(str(exc)) from None
     return final
 
 
@@ -250,7 +284,8 @@ class Run:
             raise ValueError(f"{self.folder} holds files but no config.json ({stray[0]}): "
                              "give an empty or new folder")
         stack = software_stack()
-        save_json(config_path, {**record, "git_commit": git_commit(), "stack": stack})
+        save_json(config_path, sealed({**record, "git_commit": git_commit(), "stack": stack},
+                                      self.folder))
         return stack
 
     def execute(self, resume: bool = False,
@@ -260,41 +295,74 @@ class Run:
         with FolderLock(self.folder, ("checkpoints",)):
             clear_leftovers(self.folder, self.folder / "checkpoints")
             started_on = self._prepare(resume)
+            expected = None
             if resume and (self.final_path.exists()
                            or (self.folder / "fittest_team.npz").exists()):
                 try:
-                    return finished_result(self.folder, self.identity)
+                    final = finished_result(self.folder, self.identity)
+                    if not is_sealed(final):
+                        sys.stderr.write(older_note(self.folder, ["final.json"]))
+                    return final
+                except StaleMetrics as exc:
+                    expected = exc.final
+                    sys.stderr.write(f"conevo: {exc}; redoing {self.folder.name} from its "
+                                     "newest checkpoint whose rows it holds (from the start "
+                                     "if none), to the results its final.json holds\n")
+                except EditedRun as exc:
+                    raise ValueError(f"{exc}: {NEVER_OVERWRITTEN}") from None
                 except ValueError as exc:
                     sys.stderr.write(f"conevo: {exc}; running {self.folder.name} again "
                                      "from its newest checkpoint (from the start if it has "
                                      "none)\n")
-            return self._evolve(resume, progress, started_on)
+            return self._evolve(resume, progress, started_on, expected)
+
+    def _resume_point(self) -> tuple[int, dict[str, Any] | None, list[dict[str, Any]]]:
+        """Where a resumed run goes on: the newest checkpoint of this run whose rows
+        ``metrics.csv`` holds, as ``(generation, state, rows up to it)``, or ``(0, None, [])``.
+        A ``metrics.csv`` that was edited or lost (damaged, rows changed or missing) costs
+        the checkpoints whose rows it no longer holds: the run says so and goes on from an
+        earlier one, or from the start; the seed gives the same generations again."""
+        path = self.folder / "metrics.csv"
+        try:
+            rows = read_metrics(path)
+        except ValueError as exc:
+            sys.stderr.write(f"conevo: {exc}: none of its rows is used\n")
+            rows = []
+        newest = None
+        for generation, state in good_checkpoints(self.folder / "checkpoints",
+                                                  self.cfg.fingerprint()):
+            kept = [r for r in rows if float(r["generation"]) <= generation]
+            if len(kept) == generation and metrics_digest(kept) == state["metrics"]:
+                if newest is not None:
+                    sys.stderr.write(f"conevo: {path} does not hold the rows of the "
+                                     f"checkpoint of generation {newest}; resuming "
+                                     f"{self.folder.name} from generation {generation}, "
+                                     "whose rows it holds\n")
+                return generation, state, kept
+            newest = generation if newest is None else newest
+        if newest is not None:
+            sys.stderr.write(f"conevo: {path} does not hold the rows of any checkpoint (edited "
+                             f"or lost); running {self.folder.name} again from generation "
+                             "0\n")
+        return 0, None, []
 
     def _evolve(self, resume: bool, progress: Callable[[int, int], None] | None,
-                started_on: dict[str, str] | None) -> dict[str, Any]:
+                started_on: dict[str, str] | None,
+                expected: dict[str, Any] | None = None) -> dict[str, Any]:
         cfg = self.cfg
         checkpoints = self.folder / "checkpoints"
         metrics_path = self.folder / "metrics.csv"
-        found = newest_good(checkpoints, cfg.fingerprint()) if resume else None
-        if found is None:
-            start, rows = 0, []
+        start, state, rows = self._resume_point() if resume else (0, None, [])
+        if state is None:
             strategy = self.method.make_strategy(stream(cfg.seed, 0))
             counters = {"team_trials": 0, "robot_steps": 0, "wall_s": 0.0, "best_ever": None}
             fittest = Reevaluated(cfg.reeval_lifetimes) if cfg.reeval_lifetimes else None
         else:
-            start, state = found
             self._note_stack_changes(started_on)
             strategy = self.method.restore(state["strategy"])
             counters = state["counters"]
             fittest = None if state["fittest"] is None \
                 else Reevaluated.from_state_dict(state["fittest"])
-            rows = [r for r in read_metrics(metrics_path) if float(r["generation"]) <= start]
-            if len(rows) != start:
-                raise ValueError(f"{metrics_path} lacks rows the checkpoint of generation "
-                                 f"{start} needs")
-            if metrics_digest(rows) != state["metrics"]:
-                raise ValueError(f"{metrics_path} does not match the checkpoint of generation "
-                                 f"{start} (its rows come from another run)")
         for generation in range(start, cfg.generations):
             tick = time.perf_counter()
             rows.append(self._generation(strategy, generation, counters, fittest))
@@ -310,7 +378,7 @@ class Run:
                             "fittest": None if fittest is None else fittest.state_dict()})
             if progress is not None:
                 progress(done, cfg.generations)
-        return self._finish(strategy, counters, fittest)
+        return self._finish(strategy, counters, fittest, expected)
 
     def _note_stack_changes(self, started_on: dict[str, str] | None) -> None:
         """Say on stderr when the run resumes on another software stack or CPU than
@@ -364,8 +432,10 @@ class Run:
         value = float(out.selection_fitness()[0, : rows.size].sum())
         fittest.offer(generation + 1, value, nets, rows, out.robot_steps())
 
-    def _finish(self, strategy, counters: dict[str, Any],
-                fittest: Reevaluated | None) -> dict[str, Any]:
+    def _finish(self, strategy, counters: dict[str, Any], fittest: Reevaluated | None,
+                expected: dict[str, Any] | None = None) -> dict[str, Any]:
+        """Evaluate the fittest team and write the result files; with ``expected`` (the
+        ``final.json`` of a run being redone), refuse to replace it with other results."""
         cfg = self.cfg
         nets, rows = self.method.team_of(strategy.best()) if fittest is None \
             else fittest.team()
@@ -382,6 +452,13 @@ class Run:
         }
         if fittest is not None:
             final["reevaluation"] = fittest.summary()
+        if expected is not None:
+            changed = [k for k in sorted(set(final) | set(without_seal(expected)))
+                       if k not in CLOCK_COLUMNS and final.get(k) != expected.get(k)]
+            if changed:
+                raise ValueError(f"{self.final_path}: redoing the run gave another "
+                                 f"{changed[0]} than it holds, so it and fittest_team.npz are "
+                                 "kept (is this another software stack?)")
         save_team(self.folder / "fittest_team.npz", nets, rows, cfg.task)
         save_json(self.final_path, sealed(final, self.folder, SEALED_FILES))
         return final

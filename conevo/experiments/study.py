@@ -25,8 +25,16 @@ from conevo.experiments.config import METHODS, apply_overrides, load_profile, re
 from conevo.experiments.controls import study_controls
 from conevo.experiments.folders import FolderLock, clear_leftovers
 from conevo.experiments.resume import flatten, read_record, write_or_check
-from conevo.experiments.run import finished_result
-from conevo.storage import atomic_write, is_sealed, output_folder, output_path, read_csv
+from conevo.experiments.run import NEVER_OVERWRITTEN, EditedRun, finished_result
+from conevo.seals import older_note
+from conevo.storage import (
+    atomic_write,
+    is_sealed,
+    output_folder,
+    output_path,
+    read_csv,
+    without_seal,
+)
 from conevo.task.environments import ENVIRONMENTS
 from conevo.validation import check_distinct, check_int_option
 
@@ -137,7 +145,7 @@ class Study:
                         len(cells) // max(1, len(envs) * len(methods)), record["seed"], out)
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"damaged file {out / 'study.json'}: {exc}") from None
-        if study._record() != {k: v for k, v in record.items() if k != "version"}:
+        if study._record() != {k: v for k, v in without_seal(record).items() if k != "version"}:
             raise ValueError(f"damaged file {out / 'study.json'}: its runs are not the grid "
                              "of its environments, methods and seed")
         return study
@@ -156,29 +164,33 @@ class Study:
                 for s in self.specs]
         return {"profile": self.profile, "seed": self.seed, "runs": runs}
 
-    def prepare(self, resume: bool) -> None:
-        """Write ``study.json``, or check that an existing study is the same one."""
-        write_or_check(self.out, "study.json", "study", resume, self._record(), self.options(),
-                       lambda: Study.stored(self.out).options())
+    def prepare(self, resume: bool) -> dict[str, Any]:
+        """Write ``study.json``, or check that an existing study is the same one; returns the
+        record in the folder."""
+        return write_or_check(self.out, "study.json", "study", resume, self._record(),
+                              self.options(), lambda: Study.stored(self.out).options())
 
-    def finished(self) -> dict[tuple[int, str, int], dict[str, Any]]:
+    def finished(self) -> tuple[dict[tuple[int, str, int], dict[str, Any]], list[str]]:
         """Result rows of the runs that are already done (a run whose result files are
-        missing, damaged or another run's is not: resuming it recreates them)."""
+        missing, damaged or another run's is not: resuming it recreates them, nor is one whose
+        metrics.csv changed: resuming it redoes it), and the ``final.json`` among them that an
+        older conevo left without a seal; a finished run whose results were edited is refused
+        (:class:`~conevo.experiments.run.EditedRun`)."""
         generations = self.profile["run"]["generations"]
-        rows, unsealed = {}, 0
+        rows, older = {}, []
         for s in self.specs:
             identity = {"method": s.method, "env": s.env, "seed": s.seed,
                         "generations": generations}
             try:
                 final = finished_result(Path(s.folder), identity)
+            except EditedRun as exc:
+                raise ValueError(f"{exc}: {NEVER_OVERWRITTEN}") from None
             except ValueError:
                 continue  # the run says why when it runs again
             rows[s.key] = result_row(s, final)
-            unsealed += not is_sealed(final)
-        if unsealed:
-            sys.stderr.write(f"conevo: {unsealed} finished runs in {self.out} carry no "
-                             "checksums (an older conevo wrote them): used as they are\n")
-        return rows
+            if not is_sealed(final):
+                older.append(f"{Path(s.folder).relative_to(self.out)}/final.json")
+        return rows, older
 
     def write_results(self, rows: dict[tuple[int, str, int], dict[str, Any]]) -> None:
         buf = io.StringIO()
@@ -197,8 +209,8 @@ class Study:
         with FolderLock(self.out, ("controls", "runs", *(Path(s.folder).relative_to(self.out)
                                                           for s in self.specs))):
             clear_leftovers(self.out, self.out / "controls")
-            self.prepare(resume)
-            rows = self.finished()
+            record = self.prepare(resume)
+            rows, older = self.finished()
             # a finished run's folder is written only by the study (its homogeneous control)
             clear_leftovers(*(Path(s.folder) for s in self.specs if s.key in rows))
             self.write_results(rows)
@@ -210,7 +222,10 @@ class Study:
                 self.write_results(rows)
                 if progress is not None:
                     progress(len(rows), len(self.specs))
-            study_controls(self.profile, self.specs, self.seed, self.out)
+            older = [*([] if is_sealed(record) else ["study.json"]), *older,
+                     *study_controls(self.profile, self.specs, self.seed, self.out, record)]
+            if older:
+                sys.stderr.write(older_note(self.out, older))
             return read_results(self.results_path)
 
 

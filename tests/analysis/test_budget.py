@@ -8,7 +8,8 @@ import warnings
 import pytest
 
 from conevo.analysis.budget import COLUMNS, load_ladder, write_ladder
-from tests.analysis.test_report import synthetic_study
+from conevo.storage import without_seal
+from tests.analysis.test_report import save_json, synthetic_study
 
 
 def rung(root, cone2, neat, generations, envs=(1, 6)):
@@ -17,8 +18,23 @@ def rung(root, cone2, neat, generations, envs=(1, 6)):
                              control=lambda e: 0.2, runs=4, envs=envs)
     record = json.loads((folder / "study.json").read_text())
     record["profile"]["run"]["generations"] = generations
-    (folder / "study.json").write_text(json.dumps(record))
+    save_json(folder / "study.json", without_seal(record))
     return folder
+
+
+def unfinished(study, runs="*"):
+    """The runs ``runs`` (a pattern of run folder names) of ``study`` as a study in progress
+    leaves them: not finished, and not in its results.csv."""
+    gone = set()
+    for final in study.glob(f"runs/{runs}/final.json"):
+        final.unlink()
+        gone.add(final.parent.name)
+    rows = rows_of(study / "results.csv")
+    with open(study / "results.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(r for r in rows if "env{:02d}-{}-run{:02d}".format(
+            int(r["env"]), r["method"], int(r["run"])) not in gone)
 
 
 @pytest.fixture
@@ -65,7 +81,7 @@ def test_the_summary_tests_each_rung_against_the_first(ladder, tmp_path):
 
 def test_a_rung_without_finished_runs_is_left_out_of_the_figures(ladder, tmp_path):
     started = rung(ladder / "c_started", cone2=0.5, neat=0.5, generations=60, envs=(1, 6, 10))
-    (started / "results.csv").write_text("env,method,run,team_fitness\n")
+    unfinished(started)
     rows = rows_of(write_ladder(ladder, tmp_path / "out")[0])
     assert {r["rung"] for r in rows} == {"b_small", "a_big"}
     assert {r["env"] for r in rows} == {"1", "6"}
@@ -73,9 +89,7 @@ def test_a_rung_without_finished_runs_is_left_out_of_the_figures(ladder, tmp_pat
 
 def test_a_cell_only_one_method_has_run_draws_an_empty_panel_without_warnings(ladder, tmp_path):
     third = rung(ladder / "c_third", cone2=0.6, neat=0.5, generations=60, envs=(1, 6, 10))
-    results = third / "results.csv"
-    lines = results.read_text().splitlines(keepends=True)
-    results.write_text("".join(l for l in lines if not l.startswith("10,neat,")))
+    unfinished(third, "env10-neat-*")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         written = write_ladder(ladder, tmp_path / "out")
@@ -88,7 +102,7 @@ def test_a_ladder_without_any_finished_run_is_one_line(tmp_path, conevo):
     root = tmp_path / "ladder"
     root.mkdir()
     started = rung(root / "x1", cone2=0.5, neat=0.5, generations=6)
-    (started / "results.csv").write_text("env,method,run,team_fitness\n")
+    unfinished(started)
     code, _, err = conevo("ladder", root)
     assert code == 2 and "no rung has a finished run yet" in err
     assert not (root / "ladder.csv").exists()

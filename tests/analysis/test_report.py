@@ -20,13 +20,15 @@ from conevo.analysis.report import (
     env_list,
     write_report,
 )
+from conevo.storage import sealed, without_seal
 
 VERDICT_WORDS = (REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE)
 
 
-def save_json(path, obj):
-    """Plain writes: the hand-made studies hold hundreds of files, fsync would be slow."""
-    path.write_text(json.dumps(obj))
+def save_json(path, obj, files=()):
+    """Plain writes: the hand-made studies hold hundreds of files, fsync would be slow; each
+    record sealed (with ``files``) as conevo seals it."""
+    path.write_text(json.dumps(sealed(obj, path.parent, files)))
 
 
 def verdicts(report_md: str) -> dict[str, list[str]]:
@@ -56,13 +58,13 @@ def write_run(folder, env, method, index, fitness, team, grips, switches, contro
         final.update(cooperative_joins=coop, co_hold_steps=40.0 * coop,
                      cooperative_fitness=min(fitness, 0.05 * coop))
     assert robots == team
-    save_json(folder / "final.json", final)
     save_json(folder / "config.json", {"config": {"task": {"iterations": 1000}},
                                        "git_commit": "abc1234def5678"})
     rows = ["generation,best_team_fitness,team_size,team_trials,robot_steps"]
     for g in range(1, generations + 1):
         rows.append(f"{g},{fitness * g / generations},{min(team, g)},{600 * g},{g * 1000}")
     (folder / "metrics.csv").write_text("\n".join(rows) + "\n")
+    save_json(folder / "final.json", final, ("config.json", "metrics.csv"))
     if control is not None:
         save_json(folder / "homogeneous.json", {"team_fitness": control, "team_size": team})
 
@@ -233,8 +235,9 @@ def test_a_damaged_input_writes_nothing(tmp_path):
 def test_results_and_finals_must_agree(tmp_path):
     study = paper_like(tmp_path / "study")
     path = study / "runs" / "env02-cone2-run00" / "final.json"
-    final = json.loads(path.read_text())
-    save_json(path, {**final, "team_fitness": final["team_fitness"] + 0.5})
+    final = without_seal(json.loads(path.read_text()))
+    save_json(path, {**final, "team_fitness": final["team_fitness"] + 0.5},
+              ("config.json", "metrics.csv"))
     with pytest.raises(ValueError, match="disagree"):
         load_study(study)
 
@@ -276,7 +279,7 @@ def test_the_report_names_the_settings_of_a_fair_comparison(tmp_path):
     record["profile"]["task"].update(sigmoid_slope=4.9, hidden_bias=True)
     record["profile"]["cone2"].update(keep_elites=True)
     record["profile"]["run"].update(reeval_lifetimes=2)
-    (study / "study.json").write_text(json.dumps(record))
+    save_json(study / "study.json", without_seal(record))
     write_report(study, tmp_path / "fair")
     fair = (tmp_path / "fair" / "report.md").read_text()
     assert "every unit of both methods has slope 4.9; CONE-2's networks have hidden biases" in fair

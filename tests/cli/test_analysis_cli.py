@@ -6,6 +6,8 @@ import shutil
 import pytest
 
 from conevo.cli import main
+from conevo.experiments.run import SEALED_FILES
+from conevo.storage import sealed, without_seal
 
 
 @pytest.fixture(scope="module")
@@ -57,9 +59,9 @@ def test_replay_writes_a_gif(study, tmp_path, conevo):
 def test_replay_notices_a_final_json_that_disagrees(study, tmp_path, conevo):
     run_dir = tmp_path / "run"
     shutil.copytree(study / "runs" / "env01-neat-run00", run_dir)
-    final = json.loads((run_dir / "final.json").read_text())
-    final["team_fitness_per_lifetime"][0] += 0.5
-    (run_dir / "final.json").write_text(json.dumps(final))
+    final = without_seal(json.loads((run_dir / "final.json").read_text()))
+    final["team_fitness_per_lifetime"][0] += 0.5  # as another version of the code gives it
+    (run_dir / "final.json").write_text(json.dumps(sealed(final, run_dir, SEALED_FILES)))
     code, out, _ = conevo("replay", run_dir, "--frames", "3")
     assert code == 0 and "warning" in out and (run_dir / "replay.gif").exists()
 

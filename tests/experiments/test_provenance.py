@@ -11,7 +11,7 @@ import conevo
 from conevo.experiments.config import apply_overrides, load_profile, resolve
 from conevo.experiments.provenance import software_stack, stack_changes
 from conevo.experiments.run import Run
-from conevo.storage import save_json
+from conevo.storage import save_json, sealed, without_seal
 from tests.experiments.runfiles import final, metrics
 
 
@@ -43,7 +43,9 @@ def test_a_resume_on_another_stack_is_named_and_still_continues(tmp_path, capsys
     (part / "final.json").unlink()
     (part / "checkpoints" / "gen_000004.npz").unlink()
     record = json.loads((part / "config.json").read_text())
-    save_json(part / "config.json", {**record, "stack": {**record["stack"], "numba": "0.1.0"}})
+    record = without_seal(record)  # as a conevo on that stack wrote it
+    save_json(part / "config.json", sealed({**record, "stack": {**record["stack"],
+                                                               "numba": "0.1.0"}}, part))
     capsys.readouterr()
     Run(config(), part).execute(resume=True)
     err = capsys.readouterr().err

@@ -1,4 +1,5 @@
-"""A finished run seals its files: a committed run edited by hand is named and run again."""
+"""A finished run seals its files: a committed run edited by hand is named and refused, never
+overwritten; one whose metrics.csv alone changed is redone to the results it holds."""
 
 import json
 import shutil
@@ -40,18 +41,27 @@ def test_a_finished_run_is_sealed_and_resumes_without_work(finished, capsys):
 
 @pytest.mark.parametrize("edit, culprit", [
     (lambda f: edit_final(f, team_fitness=0.99), "final.json"),
-    (lambda f: (f / "metrics.csv").write_text((f / "metrics.csv").read_text() + "\n"),
-     "metrics.csv"),
     (lambda f: (f / "config.json").write_text((f / "config.json").read_text() + " "),
      "config.json"),
 ])
-def test_an_edited_run_is_named_and_run_again(finished, capsys, edit, culprit):
+def test_an_edited_run_is_named_and_refused(finished, edit, culprit):
     out, first = finished
     edit(out / "runs" / RUN)
+    before = {p: p.read_bytes() for p in (out / "runs" / RUN).iterdir()}
+    with pytest.raises(ValueError, match=f"{RUN}/{culprit}: checksum mismatch.*never "
+                                         "overwritten"):
+        study(out, runs=1).execute(SerialExecutor(), resume=True)
+    assert {p: p.read_bytes() for p in (out / "runs" / RUN).iterdir()} == before
+
+
+def test_a_run_whose_metrics_were_edited_is_redone(finished, capsys):
+    out, first = finished
+    path = out / "runs" / RUN / "metrics.csv"
+    path.write_text(path.read_text() + "\n")
     again = study(out, runs=1).execute(SerialExecutor(), resume=True)
     err = capsys.readouterr().err
-    assert f"{RUN}/{culprit}: checksum mismatch" in err and f"running {RUN} again" in err
-    assert table(again) == table(first)  # the edited value is gone: the run was redone
+    assert f"{RUN}/metrics.csv: checksum mismatch" in err and f"redoing {RUN}" in err
+    assert table(again) == table(first)
     assert table(read_results(out / "results.csv")) == table(first)
 
 
@@ -70,11 +80,13 @@ def test_the_report_refuses_an_edited_run(finished):
         load_study(out)
 
 
-def test_a_run_without_a_seal_is_used_and_said_so(finished, capsys):
+def test_a_run_without_a_seal_is_refused(finished):
     out, first = finished
     path = out / "runs" / RUN / "final.json"
     final = json.loads(path.read_text())
     del final["__sha256__"]
     path.write_text(json.dumps(final))
-    assert table(study(out, runs=1).execute(Refuse(), resume=True)) == table(first)
-    assert "1 finished runs" in capsys.readouterr().err
+    with pytest.raises(ValueError, match=f"{RUN}/final.json: it carries no seal"):
+        study(out, runs=1).execute(Refuse(), resume=True)
+    with pytest.raises(ValueError, match=f"{RUN}/final.json: it carries no seal"):
+        load_study(out)

@@ -12,6 +12,7 @@ from conevo.experiments.executors import (
     make_executor,
 )
 from conevo.experiments.study import RESULT_COLUMNS, Study, read_results, run_seed
+from conevo.storage import without_seal
 
 SEEDED = [c for c in RESULT_COLUMNS if c != "wall_s"]
 
@@ -167,6 +168,8 @@ def test_runs_finished_by_an_older_conevo_resume_with_empty_cooperation(tmp_path
                 "__sha256__"):  # an older conevo wrote neither these nor a seal
         del final[key]
     final_path.write_text(json.dumps(final))
+    config_path = final_path.parent / "config.json"
+    config_path.write_text(json.dumps(without_seal(json.loads(config_path.read_text()))))
     again = study(tmp_path, runs=1).execute(Refuse(), resume=True)
     old = [r for r in again if r["env"] == "6" and r["method"] == "neat"][0]
     assert old["cooperative_joins"] == "" and old["team_fitness"] == [

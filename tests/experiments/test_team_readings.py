@@ -96,13 +96,13 @@ def test_a_study_whose_runs_mix_readings_is_refused(conevo, tmp_path):
     name = "env01-neat-run01"
     shutil.rmtree(plain / "runs" / name)
     shutil.copytree(torus / "runs" / name, plain / "runs" / name)
-    moved = json.loads((plain / "runs" / name / "final.json").read_text())["team_fitness"]
+    moved = json.loads((plain / "runs" / name / "final.json").read_text())
     lines = (plain / "results.csv").read_text().splitlines()
     header = lines[0].split(",")
     for i, line in enumerate(lines[1:], start=1):
         cells = dict(zip(header, line.split(",")))
         if cells["run"] == "1":
-            cells["team_fitness"] = repr(moved)
+            cells.update({k: str(moved[k]) for k in header if k in moved})
             lines[i] = ",".join(cells[h] for h in header)
     (plain / "results.csv").write_text("\n".join(lines) + "\n")
     code, _, err = conevo("report", plain, "--out", tmp_path / "report")

@@ -20,7 +20,6 @@ from tests.robustness.helpers import (
     conevo_process,
     evolve_args,
     one_line,
-    unfinished_with,
     write,
 )
 
@@ -141,8 +140,6 @@ RUN_FILES = [
     ("config.json a list", spoil("config.json", "[1, 2]"), resume_run),
     ("config.json empty object", spoil("config.json", "{}"), resume_run),
     ("config.json not JSON", spoil("config.json", "{"), resume_run),
-    ("metrics.csv a row too short", unfinished_with("metrics.csv", "generation\n1\n"),
-     resume_run),
     ("config.json of a replay a list", spoil("config.json", "[1]"), replay),
     ("config.json of a replay lacking keys", spoil("config.json", '{"config": {}}'),
      replay),

@@ -13,38 +13,56 @@ import shutil
 import pytest
 
 from conevo import __version__
+from conevo.storage import sealed, without_seal
 from tests.robustness.helpers import STUDY, assert_same_run, evolve_args, one_line, write
 
 
 def edit_json(path, change):
-    data = json.loads(path.read_text())
+    """``change`` the record at ``path`` as a conevo that wrote it so would have: sealed."""
+    data = without_seal(json.loads(path.read_text()))
     change(data)
-    write(path, json.dumps(data))
+    write(path, json.dumps(sealed(data, path.parent)))
+
+
+class ByHand:
+    """An edit of a file's text as a hand makes it: its seal is left as it was."""
+
+    def __init__(self, old, new):
+        self.old, self.new = old, new
+
+    def __call__(self, path):
+        text = path.read_text()
+        assert self.old in text
+        write(path, text.replace(self.old, self.new))
+
+
+def spoil(path, data):
+    """``path`` holds ``data``: text, a change of its record (:func:`edit_json`) or an edit
+    :class:`ByHand`."""
+    if isinstance(data, ByHand):
+        data(path)
+    elif callable(data):
+        edit_json(path, data)
+    else:
+        write(path, data)
 
 
 def run_with(name, data):
-    """A finished NEAT run whose file ``name`` holds ``data`` (or ``data(old)``)."""
+    """A finished NEAT run whose file ``name`` is spoilt with ``data`` (:func:`spoil`)."""
     def setup(tmp, copy_of, study):
         folder = copy_of("neat")
-        path = folder / name
-        if callable(data):
-            edit_json(path, data)
-        else:
-            write(path, data)
+        spoil(folder / name, data)
         return ["evolve", "--resume", "--out", folder]
 
     return setup
 
 
 def study_with(name, data):
-    """A copy of the smoke study whose file ``name`` holds ``data`` (or ``data(old)``)."""
+    """A copy of the smoke study whose file ``name`` is spoilt with ``data``."""
     def setup(tmp, copy_of, study):
         folder = tmp / "study"
         shutil.copytree(study, folder)
-        if callable(data):
-            edit_json(folder / name, data)
-        else:
-            write(folder / name, data)
+        spoil(folder / name, data)
         return ["study", "--resume", "--out", folder]
 
     return setup
@@ -98,11 +116,17 @@ REFUSED = [
      "damaged file"),
     ("evolve: config.json with an impossible value", run_with("config.json", set_walls),
      "task.walls"),
+    ("evolve: config.json edited by hand",
+     run_with("config.json", ByHand('"generations": 4', '"generations": 6')),
+     "config.json: checksum mismatch"),
     ("study: a study of another version", study_with("study.json", old_version),
      "a study of conevo 0.0.1"),
     ("study: study.json a list", study_with("study.json", "[]"), "damaged file"),
     ("study: study.json whose runs are not its grid", study_with("study.json", reseed_a_run),
      "damaged file"),
+    ("study: study.json edited by hand",
+     study_with("study.json", ByHand('"seed": 4', '"seed": 5')),
+     "study.json: checksum mismatch"),
     ("evolve: another seed", given("--seed", "4"), "--seed (stored 3, given 4)"),
     ("evolve: another method", given("--method", "cone2"), '--method (stored "neat"'),
     ("evolve: another task option", given("--set", "motor_noise=0.01"),

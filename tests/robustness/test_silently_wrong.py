@@ -61,14 +61,6 @@ def test_a_checkpoint_not_of_this_run_is_skipped(method, spoil, message, copy_of
     assert_same_run(run, finished(method))
 
 
-def metrics_of_another_run(tmp_path, copy_of, finished, study, conevo):
-    run = copy_of("neat")
-    died_after_generation_4(run)
-    shutil.copy(finished("cone2") / "metrics.csv", run)
-    code, _, err = conevo(*evolve_args("neat", 3, run), "--resume")
-    assert code == 2 and one_line(err, "metrics.csv does not match the checkpoint")
-
-
 def report_without_controls(tmp_path, copy_of, finished, study, conevo):
     copy = tmp_path / "study"
     shutil.copytree(study, copy)
@@ -172,7 +164,7 @@ def deleted_team_in_a_study(tmp_path, copy_of, finished, study, conevo):
 
 
 CASES = {f.__name__: f for f in (
-    metrics_of_another_run, report_without_controls, two_processes_on_one_folder,
+    report_without_controls, two_processes_on_one_folder,
     a_held_folder_is_refused, the_lock_of_a_killed_process_is_taken_over,
     deleted_team_of_a_finished_run, deleted_final_of_a_finished_run, final_of_another_run,
     deleted_team_in_a_study)}

@@ -8,17 +8,20 @@ of its own with a timeout, so a size that made conevo hang or exhaust memory fai
 instead of the test session.
 """
 
+import json
+
 import numpy as np
 import pytest
 
 from conevo.experiments.config import apply_overrides, load_profile, resolve
 from conevo.experiments.footprint import run_needs
 from conevo.experiments.methods import make_method
-from conevo.storage import save_npz
+from conevo.experiments.run import SEALED_FILES
+from conevo.storage import save_npz, sealed, without_seal
 from conevo.task.environments import get_environment
 from conevo.task.params import TaskParams
 from conevo.task.scenario import check_placeable
-from tests.robustness.helpers import conevo_process, one_line
+from tests.robustness.helpers import conevo_process, one_line, write
 
 EVOLVE = ["evolve", "--method", "cone2", "--env", "1", "--profile", "smoke"]
 CASES = [
@@ -96,3 +99,17 @@ def test_a_team_file_is_refused_before_its_arrays_are_read(monkeypatch, conevo, 
     assert path.stat().st_size < 2**16
     code, _, err = conevo("simulate", "--env", "1", "--controller", path)
     assert code == 2 and one_line(err, f"{path}: its arrays would need 1.7 MiB"), err
+
+
+def test_a_run_with_an_oversized_team_is_not_replayed(copy_of, tmp_path):
+    """The team of issue 35 (200,000 hidden neurons) in a run whose final.json vouches for it,
+    as if the run had written it: refused before the replay starts."""
+    from tests.robustness.test_damaged_files import hidden, team_replaced
+
+    run = copy_of("neat")
+    team_replaced(hidden(200_000))(run)
+    final = without_seal(json.loads((run / "final.json").read_text()))
+    write(run / "final.json", json.dumps(sealed(final, run, SEALED_FILES)))
+    proc = conevo_process("replay", run, "--gif", tmp_path / "r.gif", timeout=120)
+    assert proc.returncode == 2 and one_line(proc.stderr, "200,000 hidden neurons"), proc.stderr
+    assert not (tmp_path / "r.gif").exists()

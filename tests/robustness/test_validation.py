@@ -13,7 +13,7 @@ import shutil
 import pytest
 
 from conevo.experiments.sweep import load_readings
-from tests.robustness.helpers import STUDY, evolve_args, one_line, unfinished_with, write
+from tests.robustness.helpers import STUDY, one_line, write
 
 RUN = ["--env", "1", "--profile", "smoke", "--quiet"]
 #: A tiny profile; its [task] table comes last, for cases to add options to.
@@ -43,15 +43,6 @@ def with_readings(text):
     return setup
 
 
-def resumed_with(name, data):
-    def setup(tmp, copy_of, study):
-        folder = copy_of("neat")
-        unfinished_with(name, data)(folder)
-        return [*evolve_args("neat", 3, folder), "--resume"]
-
-    return setup
-
-
 def reported_with(name, data):
     def setup(tmp, copy_of, study):
         folder = tmp / "study"
@@ -72,15 +63,6 @@ def evolve_set(*items, method="neat"):
 def study_with(*options, command="study"):
     return lambda tmp, copy_of, study: [command, "--profile", "smoke", "--runs", "1",
                                         "--quiet", *options, "--out", tmp / "s"]
-
-
-def a_word_in_row_3(folder):
-    """``metrics.csv`` with a word for the second value of its third row."""
-    lines = (folder / "metrics.csv").read_text().splitlines()
-    fields = lines[3].split(",")
-    fields[1] = "zero"
-    lines[3] = ",".join(fields)
-    return "\n".join(lines) + "\n"
 
 
 def gif(target):
@@ -110,10 +92,6 @@ REFUSED = [
     ("a binary readings file", with_readings(b"\xff\xfe\x00\x01"), "readings.toml"),
     ("a readings file with a top-level scalar", with_readings("literal = 1\n"),
      "readings.toml"),
-    ("a binary metrics.csv on resume", resumed_with("metrics.csv", b"\x00\xff\x10"),
-     "metrics.csv"),
-    ("a word in metrics.csv on resume", resumed_with("metrics.csv", a_word_in_row_3),
-     "metrics.csv, line 4"),
     ("a binary results.csv", reported_with("results.csv", b"\xff\xfe\x00"), "results.csv"),
     ("a binary metrics.csv", reported_with("runs/env01-cone2-run00/metrics.csv", b"\x89\x00"),
      "metrics.csv"),
