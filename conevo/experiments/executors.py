@@ -9,6 +9,14 @@ takes its workers with it (on Linux the kernel kills them at once; elsewhere, an
 guard, each worker checks every :data:`WATCH_S` seconds that its parent is still there), so no
 orphan goes on writing runs beside a resumed study. Runs are crash-safe, so a worker stopped
 at any point loses only the generations since its run's last checkpoint.
+
+On Ray, each task binds its worker to die with the worker's parent, its node's raylet (the
+kernel's parent-death signal, as above): a task never outlives its node. On a local instance
+(``--ray local``) Ray ends the raylet with the study's process, so a study killed with
+``kill -9`` takes its running tasks with it at once, and the reaper
+(:mod:`conevo.experiments.reaper`) ends Ray's other processes; on a cluster, Ray ends a dead
+driver's tasks itself (docs/scaling.md measures it), and a run's lock keeps a resumed study
+from writing the same run folder meanwhile.
 """
 
 from __future__ import annotations
@@ -16,6 +24,7 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
+import subprocess
 import sys
 import threading
 import time
@@ -75,8 +84,17 @@ def _start_worker(threads: int, parent: int) -> None:
     _limit_threads(threads)
 
 
+#: Whether this process (a Ray worker) is bound to die with its raylet already.
+_bound = False
+
+
 def _one_thread_task(fn: Callable, item: Any, shared: Any) -> Any:
-    """``fn(item, shared)`` with the engine on one thread (Ray gives each task one CPU)."""
+    """``fn(item, shared)`` in a Ray worker: the engine on one thread (Ray gives each task one
+    CPU), and the worker bound to die with its raylet (the module docstring)."""
+    global _bound
+    if not _bound:
+        _end_with_parent(os.getppid())
+        _bound = True
     _limit_threads(1)
     return fn(item, shared)
 
@@ -140,7 +158,13 @@ class RayExecutor:
             return
         if not ray.is_initialized():
             if self.address == "local":
-                ray.init(num_cpus=cores(), include_dashboard=False, log_to_driver=False)
+                reaper = _start_reaper()
+                # "local": a new instance of its own, never one a `ray start` left running
+                ray.init(address="local", num_cpus=cores(), include_dashboard=False,
+                         log_to_driver=False)
+                reaper.stdin.write(b"\n")  # record Ray's processes now: answered when done
+                reaper.stdin.flush()
+                reaper.stdout.readline()
             else:
                 ray.init(address=self.address, log_to_driver=False)
         remote = ray.remote(num_cpus=1, max_retries=self.retries,
@@ -150,6 +174,18 @@ class RayExecutor:
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
             yield ray.get(done[0])
+
+
+#: The reaper of this process's local Ray instance (kept: its pipe must stay open).
+_REAPERS: list[subprocess.Popen] = []
+
+
+def _start_reaper() -> subprocess.Popen:
+    """Start the reaper of :mod:`conevo.experiments.reaper` for this process."""
+    reaper = subprocess.Popen([sys.executable, "-m", "conevo.experiments.reaper",
+                               str(os.getpid())], stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+    _REAPERS.append(reaper)
+    return reaper
 
 
 def make_executor(workers: int | None = None, ray: str | None = None):

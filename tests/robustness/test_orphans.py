@@ -1,5 +1,6 @@
-"""Class 6: the workers of ``study --workers 2`` stop when the study is killed with
-``kill -9``, and the study resumes to the results of an uninterrupted one.
+"""Class 6: the workers of ``study --workers 2``, and the processes of ``study --ray local``,
+stop when the study is killed with ``kill -9``, and the study resumes to the results of an
+uninterrupted one.
 
 A case is a list of ``--set`` options of a smoke study long enough to be killed mid-run.
 """
@@ -9,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import pytest
 
@@ -64,6 +66,53 @@ def test_workers_stop_with_their_killed_study(settings, tmp_path, conevo):
     os.kill(parent.pid, signal.SIGKILL)
     parent.wait()
     assert wait_for(lambda: not any(alive(pid) for pid in workers), 10), "orphans live on"
+    code, _, err = conevo(*argv, "--out", study, "--resume")
+    assert code == 0, err
+    code, _, err = conevo(*argv, "--out", tmp_path / "whole")
+    assert code == 0, err
+    assert without_clock(read_csv(study / "results.csv", ())) == \
+        without_clock(read_csv(tmp_path / "whole" / "results.csv", ()))
+
+
+def session_members(session):
+    """The live processes (not zombies) of ``session``: a process that starts Ray puts every
+    Ray process in its session (Ray's workers each make a process group of their own)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[3]) == session and fields[0] != "Z":
+                found.append(int(entry.name))
+    return found
+
+
+def test_a_killed_ray_study_leaves_no_process_and_no_late_write(tmp_path, conevo):
+    """``kill -9`` of ``study --ray local`` mid-run: its running tasks end with it and Ray's
+    other processes within seconds (issue 35: agents lived on 30 s and a task wrote for 2.5 s),
+    and the study resumes to the results of an uninterrupted one."""
+    pytest.importorskip("ray")
+    argv = ["study", "--envs", "1", "--methods", "neat", "--runs", "2", "--profile", "smoke",
+            "--seed", "3", "--set", "generations=30", "--set", "task.iterations=1000",
+            "--set", "team_trials_per_generation=48", "--set", "task.model=plausible",
+            "--quiet"]
+    study = tmp_path / "killed"
+    driver = subprocess.Popen([sys.executable, "-m", "conevo", *argv, "--ray", "local",
+                               "--out", str(study)], cwd=ROOT, start_new_session=True,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    metrics = [study / "runs" / f"env01-neat-run0{i}" / "metrics.csv" for i in (0, 1)]
+    assert wait_for(lambda: all(m.exists() for m in metrics), 120), "the runs did not start"
+    os.kill(driver.pid, signal.SIGKILL)
+    driver.wait()
+    killed = time.time()
+    assert wait_for(lambda: not session_members(driver.pid), 10), \
+        f"Ray processes live on: {session_members(driver.pid)}"
+    files = {p: p.stat().st_mtime for p in study.rglob("*") if p.is_file()}
+    late = {p: t - killed for p, t in files.items() if t > killed}
+    assert not late, f"written after the study was killed: {late}"
+    assert not (study / "runs" / "env01-neat-run00" / "final.json").exists()
     code, _, err = conevo(*argv, "--out", study, "--resume")
     assert code == 0, err
     code, _, err = conevo(*argv, "--out", tmp_path / "whole")
