@@ -173,7 +173,22 @@ class RayExecutor:
         pending = [remote.remote(fn, item, shared_ref) for item in items]
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
-            yield ray.get(done[0])
+            yield self._result(done[0])
+
+    def _result(self, ref: Any) -> Any:
+        """A finished task's result; a run's own error (a damaged file, a folder in use) as it
+        was raised, and a worker or node lost more often than retried as one line."""
+        exceptions = self.ray.exceptions
+        try:
+            return self.ray.get(ref)
+        except exceptions.RayTaskError as exc:
+            if isinstance(exc.cause, (ValueError, OSError)):
+                raise exc.cause from None
+            raise
+        except exceptions.RayError as exc:
+            raise ValueError(f"a run was lost on Ray {self.retries + 1} times "
+                             f"({type(exc).__name__}: its worker or node died); the finished "
+                             "runs are kept: run again with --resume") from None
 
 
 #: The reaper of this process's local Ray instance (kept: its pipe must stay open).

@@ -127,6 +127,12 @@ def test_ray_gives_the_same_results_and_retries_a_failed_task(tmp_path, ray_loca
     assert sorted(ray_local.run(flaky, [1, 2], 10)) == [10, 20]
     assert marker.exists()
 
+    def refused(item, shared):
+        raise ValueError(f"{item} is in use by another conevo process")
+
+    with pytest.raises(ValueError, match="^runs/x is in use by another conevo process$"):
+        list(ray_local.run(refused, ["runs/x"], None))
+
 
 def test_results_file_has_the_documented_columns(tmp_path):
     study(tmp_path, runs=1).execute(SerialExecutor())

@@ -47,6 +47,17 @@ def worker_pids(study, parent):
     return pids
 
 
+def assert_resumes_to_the_uninterrupted_results(conevo, argv, study, whole):
+    """``conevo argv --resume`` finishes the killed ``study`` with the ``results.csv`` of the
+    same study run whole in ``whole``."""
+    code, _, err = conevo(*argv, "--out", study, "--resume")
+    assert code == 0, err
+    code, _, err = conevo(*argv, "--out", whole)
+    assert code == 0, err
+    assert without_clock(read_csv(study / "results.csv", ())) == \
+        without_clock(read_csv(whole / "results.csv", ()))
+
+
 @pytest.mark.parametrize("settings", [
     ["generations=30", "team_trials_per_generation=40", "task.iterations=500"]])
 def test_workers_stop_with_their_killed_study(settings, tmp_path, conevo):
@@ -66,12 +77,7 @@ def test_workers_stop_with_their_killed_study(settings, tmp_path, conevo):
     os.kill(parent.pid, signal.SIGKILL)
     parent.wait()
     assert wait_for(lambda: not any(alive(pid) for pid in workers), 10), "orphans live on"
-    code, _, err = conevo(*argv, "--out", study, "--resume")
-    assert code == 0, err
-    code, _, err = conevo(*argv, "--out", tmp_path / "whole")
-    assert code == 0, err
-    assert without_clock(read_csv(study / "results.csv", ())) == \
-        without_clock(read_csv(tmp_path / "whole" / "results.csv", ()))
+    assert_resumes_to_the_uninterrupted_results(conevo, argv, study, tmp_path / "whole")
 
 
 def session_members(session):
@@ -113,9 +119,4 @@ def test_a_killed_ray_study_leaves_no_process_and_no_late_write(tmp_path, conevo
     late = {p: t - killed for p, t in files.items() if t > killed}
     assert not late, f"written after the study was killed: {late}"
     assert not (study / "runs" / "env01-neat-run00" / "final.json").exists()
-    code, _, err = conevo(*argv, "--out", study, "--resume")
-    assert code == 0, err
-    code, _, err = conevo(*argv, "--out", tmp_path / "whole")
-    assert code == 0, err
-    assert without_clock(read_csv(study / "results.csv", ())) == \
-        without_clock(read_csv(tmp_path / "whole" / "results.csv", ()))
+    assert_resumes_to_the_uninterrupted_results(conevo, argv, study, tmp_path / "whole")
