@@ -156,8 +156,11 @@ def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
     if not team.exists():
         raise ValueError(f"{team} is missing")
     load_team(team)
+    config = folder / "config.json"
+    if not config.exists():
+        raise ValueError(f"{config} is missing")
     try:
-        check_seal(path, final, final_requirement(final, load_object(folder / "config.json")))
+        check_seal(path, final, final_requirement(final, load_object(config)))
     except SealError as exc:
         if exc.path.name == "metrics.csv":
             raise StaleMetrics(str(exc), final) from None

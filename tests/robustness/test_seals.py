@@ -1,4 +1,4 @@
-"""Class 10 (issue 35): every file a verdict reads is sealed, and every reader checks it.
+"""Class 9 (issue 35): every file a verdict reads is sealed, and every reader checks it.
 
 A hand-edited file is refused with one line naming it by the reader that meets it (``report``,
 ``ladder``, ``replay``, ``--resume``), and nothing already written changes; ``--resume``
@@ -232,3 +232,24 @@ def test_every_committed_result_loads_as_an_older_or_sealed_folder(folder, capsy
 
 def test_eight_committed_studies_hold_their_runs():
     assert len(committed_studies()) == 8
+
+
+def test_an_edited_sweep_record_or_run_is_refused(tmp_path, conevo):
+    argv = ["sweep", "--readings", "literal", "--envs", "1", "--methods", "neat", "--runs", "1",
+            "--profile", "smoke", "--set", "generations=1", "--quiet", "--out", tmp_path / "s"]
+    code, _, err = conevo(*argv)
+    assert code == 0, err
+    reading = tmp_path / "s" / "readings" / "literal"
+    for damage, culprit in ((edit("sweep.json", seed=9), tmp_path / "s" / "sweep.json"),
+                            (edit("readings/literal/runs/env01-neat-run00/final.json",
+                                  team_fitness=0.99),
+                             reading / "runs" / "env01-neat-run00" / "final.json")):
+        saved = culprit.read_bytes()
+        damage(tmp_path / "s")
+        before = contents(tmp_path / "s")
+        code, _, err = conevo(*argv, "--resume")
+        assert code == 2 and one_line(err, f"{culprit}: checksum mismatch"), err
+        assert contents(tmp_path / "s") == before
+        write(culprit, saved)
+    code, _, err = conevo(*argv, "--resume")
+    assert code == 0 and err == "", err
