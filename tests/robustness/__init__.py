@@ -13,6 +13,10 @@ culprit; never a traceback, a segfault, a hang or a silently wrong result.
 ``test_rules_as_documented.py`` class 7: the rules do what ``docs/model.md`` says
 ``test_resume.py``              class 8 (issue 16): ``--resume`` takes the stored options
 ``test_kills.py``               SIGKILL at every kind of point of a run and a study
+``test_seals.py``               class 9 (issue 35): edited files refused by every reader
+``test_links.py``               class 10 (issue 35): nothing written through a link
+``test_stuck_runs.py``          class 11 (issue 35): a run whose metrics changed is redone
+``test_cluster.py``             class 12 (issue 35): a study on a two-node Ray cluster
 =============================== ==========================================================
 
 To extend the battery, add a case to the parametrised list of its class (each list says what

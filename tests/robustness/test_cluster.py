@@ -1,4 +1,4 @@
-"""Class 14 (issue 35): a study on a real Ray cluster of two nodes, one of them lost mid-study.
+"""Class 12 (issue 35): a study on a real Ray cluster of two nodes, one of them lost mid-study.
 
 Two ``ray start`` processes on this machine are the cluster: a head and a second node of one
 CPU each, their own process groups, ports and temporary folder (so that no other Ray instance

@@ -1,4 +1,4 @@
-"""Class 11 (issue 35): nothing is followed through a link out of the folder the user named.
+"""Class 10 (issue 35): nothing is followed through a link out of the folder the user named.
 
 A case is ``(name, setup, culprit)``: ``setup(tmp, copy_of, study)`` puts a link into a run or
 study folder, pointing at ``tmp/outside`` (a folder holding a file and a temporary of

@@ -1,4 +1,4 @@
-"""Class 12 (issue 35): a run whose ``metrics.csv`` was edited or lost is redone, and says so.
+"""Class 11 (issue 35): a run whose ``metrics.csv`` was edited or lost is redone, and says so.
 
 A resume goes on from the newest checkpoint whose rows ``metrics.csv`` still holds, or from
 the start, and ends with the files of the uninterrupted run; it never stops on such a file
