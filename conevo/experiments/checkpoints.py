@@ -15,12 +15,13 @@ from __future__ import annotations
 import json
 import re
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from conevo.storage import load_npz, save_npz
+from conevo.storage import load_npz, parse_json, save_npz
 
 _JSON = "__state__"
 _ARRAY = "__array__"
@@ -63,9 +64,9 @@ def load_state(path: str | Path) -> dict[str, Any]:
     """Read a state written by :func:`save_state` (``ValueError`` if it is damaged)."""
     members = load_npz(path)
     try:
-        state = _join(json.loads(str(members.pop(_JSON))),
+        state = _join(parse_json(str(members.pop(_JSON)), f"damaged file {path}"),
                       {k[1:]: v for k, v in members.items()})
-    except (KeyError, TypeError, json.JSONDecodeError):
+    except (KeyError, TypeError):
         raise ValueError(f"damaged file {path}: no state inside") from None
     if not isinstance(state, dict):
         raise ValueError(f"damaged file {path}: no state inside")
@@ -76,12 +77,12 @@ def checkpoint_path(folder: Path, generation: int) -> Path:
     return folder / f"gen_{generation:06d}.npz"
 
 
-def newest_good(folder: Path, run: str) -> tuple[int, dict[str, Any]] | None:
-    """The newest checkpoint of run ``run`` (a configuration fingerprint) that loads, as
-    ``(generation, state)``; damaged ones, and those of another run or generation, are named
-    on stderr and skipped."""
+def good_checkpoints(folder: Path, run: str) -> Iterator[tuple[int, dict[str, Any]]]:
+    """The checkpoints of run ``run`` (a configuration fingerprint) that load, newest first,
+    as ``(generation, state)``; damaged ones, and those of another run or generation, are
+    named on stderr and skipped."""
     if not folder.is_dir():
-        return None
+        return
     found = sorted(((int(m.group(1)), p) for p in folder.iterdir()
                     if (m := _NAME.search(p.name))), reverse=True)
     for generation, path in found:
@@ -97,5 +98,4 @@ def newest_good(folder: Path, run: str) -> tuple[int, dict[str, Any]] | None:
             sys.stderr.write(f"conevo: skipping {path}: it holds generation "
                              f"{state.get('generation')}, not {generation}\n")
         else:
-            return generation, state
-    return None
+            yield generation, state

@@ -18,22 +18,16 @@ import copy
 import dataclasses
 import hashlib
 import json
-import sys
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
 from conevo.overrides import locate, split_sections
-from conevo.storage import read_text
+from conevo.storage import parse_toml, read_text
 from conevo.task.options import TASK_KEYS, task_params
 from conevo.task.params import PREFERRED, TaskParams, model_name
-from conevo.validation import check_int, did_you_mean
+from conevo.validation import check_int, check_numbers, did_you_mean
 
 SECTIONS = ("run", "task", "cone2", "neat")
 METHODS = ("cone2", "neat")
@@ -74,10 +68,7 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
                              f"{did_you_mean(name_or_path, profile_names())}: choose one of "
                              f"{', '.join(profile_names())} or give a .toml file")
         text, source = read_text(path), str(path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"profile {source} is not valid TOML: {exc}") from None
+    data = parse_toml(text, f"profile {source}")
     unknown = set(data) - set(SECTIONS) - {"description"}
     if unknown:
         raise ValueError(f"profile {source}: unknown section {sorted(unknown)[0]!r}")
@@ -182,6 +173,7 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     for section in SECTIONS:
         for key in sorted(profile[section]):
             locate(f"{section}.{key}", keys)
+            check_numbers(section, key, profile[section][key])
     run = {**RUN_DEFAULTS, **profile["run"]}
     missing = set(RUN_KEYS) - set(run)
     if missing:

@@ -25,10 +25,18 @@ from conevo.experiments.config import METHODS, apply_overrides, load_profile, re
 from conevo.experiments.controls import study_controls
 from conevo.experiments.folders import FolderLock, clear_leftovers
 from conevo.experiments.resume import flatten, read_record, write_or_check
-from conevo.experiments.run import finished_result
-from conevo.storage import atomic_write, is_sealed, output_folder, output_path, read_csv
+from conevo.experiments.run import NEVER_OVERWRITTEN, EditedRun, finished_result
+from conevo.seals import older_note
+from conevo.storage import (
+    atomic_write,
+    is_sealed,
+    output_folder,
+    output_path,
+    read_csv,
+    without_seal,
+)
 from conevo.task.environments import ENVIRONMENTS
-from conevo.validation import check_int_option, did_you_mean
+from conevo.validation import check_distinct, check_int_option, did_you_mean
 
 RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
                   "co_hold_steps", "cooperative_fitness", "team_size", "populations",
@@ -87,8 +95,8 @@ class Study:
                  runs: int, seed: int, out: str | Path) -> None:
         check_int_option("runs", runs)
         check_int_option("seed", seed, 0)
-        if not envs or not methods:
-            raise ValueError("a study needs at least one environment and one method")
+        check_distinct("--envs", envs)
+        check_distinct("--methods", methods)
         for m in methods:
             if m not in METHODS:
                 raise ValueError(f"unknown method {m!r}{did_you_mean(m, METHODS)}: choose "
@@ -138,7 +146,7 @@ class Study:
                         len(cells) // max(1, len(envs) * len(methods)), record["seed"], out)
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"damaged file {out / 'study.json'}: {exc}") from None
-        if study._record() != {k: v for k, v in record.items() if k != "version"}:
+        if study._record() != {k: v for k, v in without_seal(record).items() if k != "version"}:
             raise ValueError(f"damaged file {out / 'study.json'}: its runs are not the grid "
                              "of its environments, methods and seed")
         return study
@@ -157,29 +165,33 @@ class Study:
                 for s in self.specs]
         return {"profile": self.profile, "seed": self.seed, "runs": runs}
 
-    def prepare(self, resume: bool) -> None:
-        """Write ``study.json``, or check that an existing study is the same one."""
-        write_or_check(self.out, "study.json", "study", resume, self._record(), self.options(),
-                       lambda: Study.stored(self.out).options())
+    def prepare(self, resume: bool) -> dict[str, Any]:
+        """Write ``study.json``, or check that an existing study is the same one; returns the
+        record in the folder."""
+        return write_or_check(self.out, "study.json", "study", resume, self._record(),
+                              self.options(), lambda: Study.stored(self.out).options())
 
-    def finished(self) -> dict[tuple[int, str, int], dict[str, Any]]:
+    def finished(self) -> tuple[dict[tuple[int, str, int], dict[str, Any]], list[str]]:
         """Result rows of the runs that are already done (a run whose result files are
-        missing, damaged or another run's is not: resuming it recreates them)."""
+        missing, damaged or another run's is not: resuming it recreates them, nor is one whose
+        metrics.csv changed: resuming it redoes it), and the ``final.json`` among them that an
+        older conevo left without a seal; a finished run whose results were edited is refused
+        (:class:`~conevo.experiments.run.EditedRun`)."""
         generations = self.profile["run"]["generations"]
-        rows, unsealed = {}, 0
+        rows, older = {}, []
         for s in self.specs:
             identity = {"method": s.method, "env": s.env, "seed": s.seed,
                         "generations": generations}
             try:
                 final = finished_result(Path(s.folder), identity)
+            except EditedRun as exc:
+                raise ValueError(f"{exc}: {NEVER_OVERWRITTEN}") from None
             except ValueError:
                 continue  # the run says why when it runs again
             rows[s.key] = result_row(s, final)
-            unsealed += not is_sealed(final)
-        if unsealed:
-            sys.stderr.write(f"conevo: {unsealed} finished runs in {self.out} carry no "
-                             "checksums (an older conevo wrote them): used as they are\n")
-        return rows
+            if not is_sealed(final):
+                older.append(f"{Path(s.folder).relative_to(self.out)}/final.json")
+        return rows, older
 
     def write_results(self, rows: dict[tuple[int, str, int], dict[str, Any]]) -> None:
         buf = io.StringIO()
@@ -195,10 +207,11 @@ class Study:
         sorted results rows. ``start_runs=False`` evaluates the controls of the runs finished
         so far and starts none (to report a study in progress; a later call finishes it)."""
         output_folder(self.out)
-        with FolderLock(self.out):
+        with FolderLock(self.out, ("controls", "runs", *(Path(s.folder).relative_to(self.out)
+                                                          for s in self.specs))):
             clear_leftovers(self.out, self.out / "controls")
-            self.prepare(resume)
-            rows = self.finished()
+            record = self.prepare(resume)
+            rows, older = self.finished()
             # a finished run's folder is written only by the study (its homogeneous control)
             clear_leftovers(*(Path(s.folder) for s in self.specs if s.key in rows))
             self.write_results(rows)
@@ -210,7 +223,10 @@ class Study:
                 self.write_results(rows)
                 if progress is not None:
                     progress(len(rows), len(self.specs))
-            study_controls(self.profile, self.specs, self.seed, self.out)
+            older = [*([] if is_sealed(record) else ["study.json"]), *older,
+                     *study_controls(self.profile, self.specs, self.seed, self.out, record)]
+            if older:
+                sys.stderr.write(older_note(self.out, older))
             return read_results(self.results_path)
 
 
@@ -224,13 +240,14 @@ def grid(stored: Any = None, profile: str | None = None, envs: list[int] | None 
     :func:`default_runs`, seed 0)."""
     if stored is None:
         name = profile or "quick"
-        return (apply_overrides(load_profile(name), overrides or {}), envs or list(ENVIRONMENTS),
-                methods or list(METHODS), default_runs(name) if runs is None else runs,
-                0 if seed is None else seed)
+        return (apply_overrides(load_profile(name), overrides or {}),
+                list(ENVIRONMENTS) if envs is None else envs,
+                list(METHODS) if methods is None else methods,
+                default_runs(name) if runs is None else runs, 0 if seed is None else seed)
     base = stored.profile if profile is None else load_profile(profile)
-    return (apply_overrides(base, overrides or {}), envs or stored.envs,
-            methods or stored.methods, stored.runs if runs is None else runs,
-            stored.seed if seed is None else seed)
+    return (apply_overrides(base, overrides or {}), stored.envs if envs is None else envs,
+            stored.methods if methods is None else methods,
+            stored.runs if runs is None else runs, stored.seed if seed is None else seed)
 
 
 def grid_options(grid: Any) -> dict[str, Any]:

@@ -19,21 +19,16 @@ from __future__ import annotations
 
 import copy
 import re
-import sys
 from pathlib import Path
 from typing import Any
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
 from conevo.experiments.config import METHODS, concrete_model
+from conevo.experiments.folders import refuse_links
 from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.study import Study, grid, grid_options
-from conevo.storage import output_folder, output_path, read_text
+from conevo.storage import output_folder, output_path, parse_toml, read_text
 from conevo.task.params import MODELS, TaskParams
-from conevo.validation import did_you_mean
+from conevo.validation import check_distinct, did_you_mean
 
 #: Each option of the readings issue, at the value the sweep turns it on with.
 OPTIONS: dict[str, Any] = {
@@ -86,11 +81,10 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
     if spec.endswith(".toml"):
         path = Path(spec)
         try:
-            data = tomllib.loads(read_text(path))
+            text = read_text(path)
         except FileNotFoundError:
             raise FileNotFoundError(f"no such readings file: {path}") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ValueError(f"readings file {path} is not valid TOML: {exc}") from None
+        data = parse_toml(text, f"readings file {path}")
         lone = [name for name, options in data.items() if not isinstance(options, dict)]
         if lone:
             raise ValueError(f"readings file {path}: {lone[0]} must be a table "
@@ -100,8 +94,10 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
         readings = standard_readings()
     else:
         known = {**{m: {"model": m} for m in MODELS}, **standard_readings()}
+        names = [n.strip() for n in spec.split(",") if n.strip()]
+        check_distinct("--readings", names)
         readings = {}
-        for name in (n.strip() for n in spec.split(",") if n.strip()):
+        for name in names:
             if name not in known:
                 raise ValueError(f"unknown reading {name!r}"
                                  f"{did_you_mean(name, ['standard', *known])}: give a .toml "
@@ -118,6 +114,7 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
         if not isinstance(methods, list) or not methods or set(methods) - set(METHODS):
             raise ValueError(f"reading {name}: methods must be a list of "
                              f"{', '.join(METHODS)}, got {methods!r}")
+        check_distinct(f"reading {name}: methods", methods)
         for section in SECTION_TABLES:
             if not isinstance(options.get(section, {}), dict):
                 raise ValueError(f"reading {name}: {section} must be a table of "
@@ -182,8 +179,8 @@ class Sweep:
             if not given:
                 return stored
         if stored is None:
-            envs = envs or DEFAULT_ENVS
-            readings = readings or "standard"
+            envs = DEFAULT_ENVS if envs is None else envs
+            readings = "standard" if readings is None else readings
         chosen = stored.readings if readings is None else load_readings(readings)
         grid_profile, envs, methods, runs, seed = grid(stored, profile, envs, methods, runs,
                                                        seed, overrides)
@@ -227,6 +224,7 @@ class Sweep:
         from conevo.analysis.readings import write_summary
 
         output_folder(self.out)
+        refuse_links(self.out, ["readings", *(Path("readings") / n for n in self.studies)])
         self.prepare(resume)
         done = 0
         for study in self.studies.values():

@@ -6,6 +6,8 @@ import shutil
 import pytest
 
 from conevo.cli import main
+from conevo.experiments.run import SEALED_FILES
+from conevo.storage import sealed, without_seal
 
 
 @pytest.fixture(scope="module")
@@ -60,9 +62,9 @@ def test_replay_writes_a_gif(study, tmp_path, conevo):
 def test_replay_notices_a_final_json_that_disagrees(study, tmp_path, conevo, monkeypatch):
     run_dir = tmp_path / "run"
     shutil.copytree(study / "runs" / "env01-neat-run00", run_dir)
-    final = json.loads((run_dir / "final.json").read_text())
-    final["team_fitness_per_lifetime"][0] += 0.5
-    (run_dir / "final.json").write_text(json.dumps(final))
+    final = without_seal(json.loads((run_dir / "final.json").read_text()))
+    final["team_fitness_per_lifetime"][0] += 0.5  # as another version of the code gives it
+    (run_dir / "final.json").write_text(json.dumps(sealed(final, run_dir, SEALED_FILES)))
     here = tmp_path / "here"
     here.mkdir()
     monkeypatch.chdir(here)

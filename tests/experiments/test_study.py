@@ -12,6 +12,7 @@ from conevo.experiments.executors import (
     make_executor,
 )
 from conevo.experiments.study import RESULT_COLUMNS, Study, read_results, run_seed
+from conevo.storage import without_seal
 
 SEEDED = [c for c in RESULT_COLUMNS if c != "wall_s"]
 
@@ -126,6 +127,12 @@ def test_ray_gives_the_same_results_and_retries_a_failed_task(tmp_path, ray_loca
     assert sorted(ray_local.run(flaky, [1, 2], 10)) == [10, 20]
     assert marker.exists()
 
+    def refused(item, shared):
+        raise ValueError(f"{item} is in use by another conevo process")
+
+    with pytest.raises(ValueError, match="^runs/x is in use by another conevo process$"):
+        list(ray_local.run(refused, ["runs/x"], None))
+
 
 def test_results_file_has_the_documented_columns(tmp_path):
     study(tmp_path, runs=1).execute(SerialExecutor())
@@ -167,6 +174,8 @@ def test_runs_finished_by_an_older_conevo_resume_with_empty_cooperation(tmp_path
                 "__sha256__"):  # an older conevo wrote neither these nor a seal
         del final[key]
     final_path.write_text(json.dumps(final))
+    config_path = final_path.parent / "config.json"
+    config_path.write_text(json.dumps(without_seal(json.loads(config_path.read_text()))))
     again = study(tmp_path, runs=1).execute(Refuse(), resume=True)
     old = [r for r in again if r["env"] == "6" and r["method"] == "neat"][0]
     assert old["cooperative_joins"] == "" and old["team_fitness"] == [
