@@ -6,8 +6,9 @@ level), and scripted teams of true specialists (it should, nearly always)::
 
 Teams of clones: every fittest NEAT team (10 clones of one genome) and every homogeneous
 control (one CONE-2 controller cloned) of the budget ladder and the two cooperation sweeps
-(:data:`STUDIES`, under ``docs/results/``) that gripped at all, with the grips of its evaluation lifetimes. Scripted teams: the privileged
-team of ``conevo.task.scripted`` under the ``plausible`` reading, 10 robots, 10 lifetimes of
+(:data:`STUDIES`, under ``docs/results/``) that gripped at all, with the grips of its
+evaluation lifetimes. Scripted teams: the privileged team of ``conevo.task.scripted`` under
+the ``plausible`` reading, 10 robots, 10 lifetimes of
 3000 iterations, in environments 1-10, seeds 0-1 (``random_order``: alike robots;
 ``specialties``: each robot keeps to one of its environment's block types, half the team per
 type, 7 B and 3 C where the schema has eight B-B joins that need three B holders). The fittest

@@ -296,7 +296,10 @@ def test_the_report_names_the_commit_that_wrote_it_and_those_of_the_runs(tmp_pat
 
     study = paper_like(tmp_path / "study")
     config = study / "runs" / "env04-neat-run02" / "config.json"
-    save_json(config, {**json.loads(config.read_text()), "git_commit": "fedcba98765432"})
+    save_json(config, {**without_seal(json.loads(config.read_text())),
+                       "git_commit": "fedcba98765432"})
+    final = config.parent / "final.json"
+    save_json(final, without_seal(json.loads(final.read_text())), ("config.json", "metrics.csv"))
     text = write_report(study, tmp_path / "report").files[0].read_text()
     here = git_commit()
     writer = f"at commit {here[:10]}" if here else "(not run from a git checkout)"

@@ -51,7 +51,7 @@ def test_a_committed_study_resumes_with_nothing_to_redo(rung, profile, runs):
     profile's new default reading is the one it ran with), and every run is finished."""
     folder = BUDGET / rung
     stored = Study.stored(folder)
-    assert len(stored.finished()) == len(stored.specs)
+    assert len(stored.finished()[0]) == len(stored.specs)
     for overrides in ({"task.model": "cooperative"}, {}):
         again = Study.from_options(folder, True, profile, [1, 6], None, runs, None, overrides)
         assert again.options() == stored.options()
