@@ -38,7 +38,7 @@ def test_the_python_example_runs(tmp_path, monkeypatch):
         exec(compile(blocks[0], "README.md", "exec"), {})
     lines = printed.getvalue().splitlines()
     assert re.fullmatch(r"team fitness \d\.\d{3}, on 3 new lifetimes \d\.\d{3}", lines[0])
-    assert lines[1] == "27 inputs per robot, 78 in the state"
+    assert lines[1] == "22 inputs per robot, 78 in the state"
     assert (tmp_path / "runs" / "neat-env1" / "final.json").exists()
 
 

@@ -18,6 +18,7 @@ fails, and *inconclusive* otherwise.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
 import statistics as pystats
@@ -333,12 +334,29 @@ def compare_check(study: StudyResults, comps: dict[tuple[int, str], Comparison],
 
 def compare_part(study: StudyResults, comps: dict[tuple[int, str], Comparison],
                  statement: str, envs: Sequence[int], name: str, want: str,
-                 gate: Gate | None = None) -> Part:
+                 gate: Gate | None = None, robots: bool = False) -> Part:
+    """A comparison per environment; with ``robots``, each row also says how many robots
+    CONE-2 ended with, and whether that is short of the cap (a budget too small for CONE-2 to
+    grow its team is a weaker test of a claim about teams of 10)."""
     a, b = (SERIES_NAMES[s] for s in COMPARISONS[name])
     headers = ("env", f"{a} mean", f"{b} mean", "n", f"{a} - {b} [95% CI]", "p",
                "Cohen's d", "floor", "solo ceiling")
-    return Part(statement, tuple(envs), headers,
-                tuple(compare_check(study, comps, env, name, want, gate) for env in envs))
+    checks = tuple(compare_check(study, comps, env, name, want, gate) for env in envs)
+    if robots:
+        headers += ("CONE-2 robots at the end (median)",)
+        checks = tuple(dataclasses.replace(c, cells=(*c.cells, robots_cell(study, c.env)))
+                       for c in checks)
+    return Part(statement, tuple(envs), headers, checks)
+
+
+def robots_cell(study: StudyResults, env: int) -> str:
+    """The median robots CONE-2's runs in ``env`` ended with, ``short of N`` where below the
+    profile's cap."""
+    pops = [int(r.final["populations"]) for r in study.select(env, "cone2")]
+    if not pops:
+        return "-"
+    median, cap = pystats.median(pops), team_size_cap(study)
+    return f"{median:g}" + (f" (short of {cap})" if median < cap else "")
 
 
 def team_size_cap(study: StudyResults) -> int:
@@ -430,7 +448,8 @@ def judge_claims(study: StudyResults, comps: dict[tuple[int, str], Comparison],
     return [
         Claim("C1", "CONE-2 teams are fitter than NEAT teams in environments 2-10 (p < 0.05)",
               (compare_part(study, comps, "CONE-2 fitter than NEAT (p < 0.05)",
-                            COOPERATIVE_ENVS, "cone2_vs_neat", "greater", gate),)),
+                            COOPERATIVE_ENVS, "cone2_vs_neat", "greater", gate,
+                            robots=True),)),
         Claim("C2", "NEAT teams are fitter than CONE-2 teams in environment 1",
               (compare_part(study, comps, "NEAT fitter than CONE-2 (p < 0.05)", (1,),
                             "cone2_vs_neat", "less"),)),

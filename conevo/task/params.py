@@ -231,28 +231,33 @@ def _check_type(name: str, value: Any, default: Any) -> None:
 #: arena and Gaussian motor noise. ``cooperative`` adds one neuron model for both methods
 #: (decisions P4) and the readings under which evolved teams come closest to joining blocks
 #: together (``docs/results/cooperation/``): the structure as a landmark, pushes that add up,
-#: a zone sensor and a holding input.
+#: a zone sensor and a holding input: a robot with 27 inputs, 5 more than Table III's 22.
+#: ``paper_robot`` is ``cooperative`` on the paper's robot (decisions P12): Table III's 22
+#: inputs and 3 outputs, the same neuron model, the structure as a landmark and pushes that
+#: add up; of the 22-input readings swept at x5 it is the one under which both methods come
+#: closest to cooperating (``docs/results/paper-robot/``).
 _PLAUSIBLE = {"walls": "torus", "motor_noise": 0.005}
+_PAPER_ROBOT = {**_PLAUSIBLE, "sigmoid_slope": 4.9, "hidden_bias": True, "output_bias": True,
+                "structure_visible": True, "group_motion": "sum"}
 MODELS: dict[str, dict[str, Any]] = {
     "literal": {},
     "plausible": _PLAUSIBLE,
-    "cooperative": {**_PLAUSIBLE, "sigmoid_slope": 4.9, "hidden_bias": True,
-                    "output_bias": True, "structure_visible": True, "group_motion": "sum",
-                    "zone_sensor": "binary", "holding_input": True},
+    "cooperative": {**_PAPER_ROBOT, "zone_sensor": "binary", "holding_input": True},
+    "paper_robot": _PAPER_ROBOT,
 }
 
 #: The reading the shipped ``first``, ``quick`` and ``paper`` profiles start from (their
 #: ``model = "preferred"``): the project's recommended reading, named in this one place so that
 #: a better preset replaces it with one edit. What is stored (``config.json``, ``study.json``)
 #: records the reading's own name, never the alias, so a switch changes no stored result.
-PREFERRED_MODEL = "cooperative"
+PREFERRED_MODEL = "paper_robot"
 #: The alias of :data:`PREFERRED_MODEL` in profiles, ``--set task.model=`` and ``--model``.
 PREFERRED = "preferred"
 
 
 def model_names() -> str:
-    """The readings as a user may name them: ``"literal, plausible, cooperative, preferred
-    (= cooperative)"``."""
+    """The readings as a user may name them: ``"literal, plausible, cooperative,
+    paper_robot, preferred (= paper_robot)"``."""
     return f"{', '.join(MODELS)}, {PREFERRED} (= {PREFERRED_MODEL})"
 
 

@@ -339,3 +339,16 @@ def test_every_reference_line_of_figure_4_says_what_it_is(tmp_path):
     text = write_report(study, tmp_path / "report").files[0].read_text()
     assert "the scripted ceiling lies below the solo ceiling in environment 3" in text
     assert labels["scripted"] in text and labels["solo"] in text
+
+
+def test_the_c1_table_says_where_cone2_ended_short_of_ten_robots(tmp_path):
+    study = paper_like(tmp_path / "study")
+    for run in (study / "runs").glob("env06-cone2-run*"):
+        final = run / "final.json"
+        record = without_seal(json.loads(final.read_text()))
+        save_json(final, {**record, "populations": 7}, ("config.json", "metrics.csv"))
+    text = write_report(study, tmp_path / "report").files[0].read_text()
+    c1 = text.split("### C1")[1].split("### C2")[0]
+    assert "CONE-2 robots at the end (median)" in c1
+    assert re.search(r"\n\| 6 \|[^\n]*\| 7 \(short of 10\) \|", c1)
+    assert re.search(r"\n\| 5 \|[^\n]*\| 10 \|", c1)

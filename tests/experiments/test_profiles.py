@@ -47,14 +47,17 @@ def test_the_alias_is_resolved_wherever_a_reading_is_named(tmp_path):
 
 @pytest.mark.parametrize("rung, profile, runs", [("x1", "quick", 3), ("paper", "paper", 2)])
 def test_a_committed_study_resumes_with_nothing_to_redo(rung, profile, runs):
-    """The command that made the study, given again with --resume, is the stored study (the
-    profile's new default reading is the one it ran with), and every run is finished."""
+    """The command that made the study, given again with --resume, is the stored study, and
+    every run is finished; without its --set the profile's preferred reading is another one,
+    which --resume refuses."""
     folder = BUDGET / rung
     stored = Study.stored(folder)
     assert len(stored.finished()[0]) == len(stored.specs)
-    for overrides in ({"task.model": "cooperative"}, {}):
-        again = Study.from_options(folder, True, profile, [1, 6], None, runs, None, overrides)
-        assert again.options() == stored.options()
+    again = Study.from_options(folder, True, profile, [1, 6], None, runs, None,
+                               {"task.model": "cooperative"})
+    assert again.options() == stored.options()
+    preferred = Study.from_options(folder, True, profile, [1, 6], None, runs, None, {})
+    assert preferred.options()["task.model"] == PREFERRED_MODEL != "cooperative"
     literal = Study.from_options(folder, True, profile, [1, 6], None, runs, None,
                                  {"task.model": "literal"})
     assert literal.options()["task.model"] == "literal" != stored.options()["task.model"]
