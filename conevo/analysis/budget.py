@@ -23,6 +23,7 @@ has finished.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -35,6 +36,7 @@ from conevo.analysis.loading import METHOD_NAMES, METHODS, RunResult, StudyResul
 from conevo.analysis.readings import write_csv
 from conevo.analysis.statistics import mean_sd, welch
 from conevo.storage import atomic_write, output_folder, output_path
+from conevo.validation import check_distinct
 
 COLUMNS = ("rung", "team_trials", "env", "method", "runs", "planned", "fitness_mean",
            "fitness_sd", "cooperative_joins_mean", "cooperative_joins_sd", "team_size_mean",
@@ -68,17 +70,28 @@ def team_trials_per_run(study: StudyResults) -> int:
                          "generations or team trials per generation") from None
 
 
-def load_ladder(folder: str | Path) -> list[Rung]:
-    """Every rung of a ladder folder (a sub-folder with a ``study.json``), by budget."""
+def load_ladder(folder: str | Path, envs: Sequence[int] | None = None) -> list[Rung]:
+    """Every rung of a ladder folder (a sub-folder with a ``study.json``), by budget; with
+    ``envs``, each rung seen through those environments only (a rung that is also a
+    ten-environment study, the quick reproduction, beside rungs of three)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise FileNotFoundError(f"no such ladder folder: {folder}")
-    rungs = []
+    rungs, planned = [], set()
     for sub in sorted(p for p in folder.iterdir() if (p / "study.json").exists()):
         study = load_study(sub)
-        rungs.append(Rung(sub.name, study, team_trials_per_run(study)))
+        planned.update(study.envs)
+        rungs.append(Rung(sub.name, study if envs is None else study.restricted(envs),
+                          team_trials_per_run(study)))
     if not rungs:
         raise ValueError(f"{folder} holds no study folder (a sub-folder with study.json)")
+    if envs is not None:
+        check_distinct("--envs", list(envs))
+        held = sorted(planned)
+        absent = [e for e in envs if e not in held]
+        if absent:
+            raise ValueError(f"--envs: environment {absent[0]} is in no rung of {folder} "
+                             f"(its rungs plan {', '.join(map(str, held))})")
     return sorted(rungs, key=lambda r: (r.team_trials, r.name))
 
 
@@ -214,11 +227,13 @@ def _over_generations(rungs: list[Rung], methods: tuple[str, ...], column: str, 
     return png_bytes(fig)
 
 
-def write_ladder(folder: str | Path, out: str | Path | None = None) -> list[Path]:
-    """Write ``ladder.csv`` and the three figures into ``out`` (the ladder folder by default);
-    everything is read before anything is written. Returns the paths written."""
+def write_ladder(folder: str | Path, out: str | Path | None = None,
+                 envs: Sequence[int] | None = None) -> list[Path]:
+    """Write ``ladder.csv`` and the three figures into ``out`` (the ladder folder by default),
+    of ``envs`` only where given; everything is read before anything is written. Returns the
+    paths written."""
     out = output_path(folder if out is None else out)
-    rungs = load_ladder(folder)
+    rungs = load_ladder(folder, envs)
     if not _envs(rungs):
         raise ValueError(f"{folder}: no rung has a finished run yet")
     rows = ladder_rows(rungs)

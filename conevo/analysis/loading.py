@@ -18,9 +18,11 @@ its record shows that a conevo older than seals wrote it, and is then named on s
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -104,6 +106,15 @@ class StudyResults:
 
     def planned_runs(self, env: int, method: str) -> int:
         return sum(1 for e, m, _ in self.planned if e == env and m == method)
+
+    def restricted(self, envs: Sequence[int]) -> StudyResults:
+        """The same study seen through ``envs`` only (its runs, plans and controls there)."""
+        keep = set(envs)
+        return dataclasses.replace(
+            self, planned=[p for p in self.planned if p[0] in keep],
+            runs=[r for r in self.runs if r.env in keep],
+            floors={e: f for e, f in self.floors.items() if e in keep},
+            ceilings={e: c for e, c in self.ceilings.items() if e in keep})
 
 
 def load_study(folder: str | Path) -> StudyResults:

@@ -7,7 +7,7 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
-from conevo.cli.options import add_command
+from conevo.cli.options import add_command, int_list
 
 if TYPE_CHECKING:
     from conevo.analysis.report import Report
@@ -44,6 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("ladder_dir", metavar="LADDER_DIR",
                    help="a folder holding one study folder per rung")
     p.add_argument("--out", help="folder for ladder.csv and the figures (default LADDER_DIR)")
+    p.add_argument("--envs", type=int_list,
+                   help="these environments only, e.g. 1,6,10 (default: every rung's)")
     p.set_defaults(func=cmd_ladder)
 
 
@@ -59,7 +61,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_ladder(args: argparse.Namespace) -> int:
     from conevo.analysis.budget import write_ladder
 
-    for path in write_ladder(args.ladder_dir, args.out):
+    for path in write_ladder(args.ladder_dir, args.out, args.envs):
         print(path)
     return 0
 

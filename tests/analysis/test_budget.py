@@ -140,3 +140,20 @@ def test_the_command_writes_into_the_ladder_folder_by_default(ladder, conevo):
     assert out.split() == [str(ladder / n) for n in ("ladder.csv", "ladder.png",
                                                      "ladder_team_size.png",
                                                      "ladder_curves.png")]
+
+
+def test_a_ten_environment_rung_is_seen_through_the_ladders_environments(tmp_path):
+    root = tmp_path / "ladder"
+    root.mkdir()
+    rung(root / "x1", cone2=0.3, neat=0.5, generations=6, envs=range(1, 11))
+    rung(root / "x5", cone2=0.7, neat=0.5, generations=30, envs=(1, 6))
+    everything = rows_of(write_ladder(root, tmp_path / "all")[0])
+    assert {r["env"] for r in everything} == {str(e) for e in range(1, 11)}
+    rows = rows_of(write_ladder(root, tmp_path / "some", envs=[1, 6])[0])
+    assert {(r["rung"], r["env"]) for r in rows} == {(n, e) for n in ("x1", "x5")
+                                                     for e in ("1", "6")}
+    assert {r["planned"] for r in rows} == {"4"}
+    with pytest.raises(ValueError, match=r"environment 11 is in no rung .*plan 1, 2, 3, "):
+        load_ladder(root, [1, 11])
+    with pytest.raises(ValueError, match="--envs"):
+        load_ladder(root, [6, 6])
