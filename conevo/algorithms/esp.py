@@ -53,10 +53,14 @@ from conevo.validation import (
     fail_field,
     is_int,
     is_real,
+    require,
 )
 
 #: Weight given to the context link from a newly added hidden unit (Gomez's ``addConnection``).
 NEW_CONTEXT_WEIGHT = 1.0
+#: The largest ``mutation_scale / mutation_cap``: a capped Cauchy draw then needs about 1000
+#: tries on average (kept with probability (2/pi) atan(1/636) = 0.001).
+MAX_SCALE_PER_CAP = 636
 
 
 @dataclass(frozen=True)
@@ -109,6 +113,11 @@ class Breeding:
         check_probability(owner, "mutation_rate", self.mutation_rate)
         check_positive(owner, "mutation_scale", self.mutation_scale)
         check_positive(owner, "mutation_cap", self.mutation_cap)
+        # A Cauchy draw is kept with probability (2/pi) atan(cap/scale): at most about 1000
+        # draws per kept one, where a larger ratio would resample for ever in effect.
+        require(self.mutation_scale <= MAX_SCALE_PER_CAP * self.mutation_cap, owner,
+                "mutation_scale", self.mutation_scale,
+                f"at most {MAX_SCALE_PER_CAP} times mutation_cap ({self.mutation_cap})")
         if self.weight_clip is not None:
             check_positive(owner, "weight_clip", self.weight_clip)
 

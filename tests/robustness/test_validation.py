@@ -116,6 +116,8 @@ VALUES = [
      "neat.weight_clip"),
     ("a CONE-2 range whose draw overflows", evolve_set("cone2.init_range=1e308",
                                                        method="cone2"), "cone2.init_range"),
+    ("a CONE-2 mutation scale that no capped draw survives",
+     evolve_set("cone2.mutation_scale=1e50", method="cone2"), "mutation_scale"),
     ("NaN rewards in a profile", with_profile(PROFILE + "rewards = [nan, 5.0, 10.0]\n"),
      "task.rewards"),
     ("an infinite CONE-2 option in a profile",
