@@ -10,7 +10,9 @@ variance at all) it is NaN and :attr:`Comparison.note` says why; nothing raises 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,7 +78,8 @@ def welch(a: Sequence[float], b: Sequence[float]) -> Comparison:
     se2_a, se2_b = var_a / n_a, var_b / n_b
     se = math.sqrt(se2_a + se2_b)
     df = (se2_a + se2_b) ** 2 / (se2_a**2 / (n_a - 1) + se2_b**2 / (n_b - 1))
-    result = stats.ttest_ind(x, y, equal_var=False)
+    with quiet_moments():
+        result = stats.ttest_ind(x, y, equal_var=False)
     half = float(stats.t.ppf(1 - ALPHA / 2, df)) * se
     diff = mean_a - mean_b
     return Comparison(mean_a, mean_b, n_a, n_b, float(result.statistic), float(result.pvalue),
@@ -94,7 +97,18 @@ def p_greater(values: Sequence[float], floor: Sequence[float]) -> float:
         return NAN
     if np.ptp(x) == 0 and np.ptp(y) == 0:
         return 0.0 if x.mean() > y.mean() else 1.0
-    return float(stats.ttest_ind(x, y, equal_var=False, alternative="greater").pvalue)
+    with quiet_moments():
+        return float(stats.ttest_ind(x, y, equal_var=False, alternative="greater").pvalue)
+
+
+@contextmanager
+def quiet_moments() -> Iterator[None]:
+    """SciPy's warning that a sample's values are nearly equal left out of the output: the
+    runs of a cell often end on the same fitness to the last bits, and the test's result is
+    what the report states (a sample with no variance at all is handled before the test)."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "Precision loss occurred", RuntimeWarning)
+        yield
 
 
 def _moments(x: np.ndarray) -> tuple[float, float, int]:

@@ -54,3 +54,16 @@ def test_mean_sd_and_non_finite_values():
     assert mean == 4.0 and math.isnan(sd) and n == 1
     with pytest.raises(ValueError, match="finite"):
         welch([1.0, float("nan")], [1.0, 2.0])
+
+
+def test_nearly_equal_runs_are_tested_without_a_warning():
+    import warnings
+
+    from conevo.analysis.statistics import p_greater, welch
+
+    close = [0.18181818181818182, 0.18181818181818185, 0.18181818181818182, 0.1818181818181818]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        comp = welch(close, [0.1, 0.2, 0.15])
+        p = p_greater(close, [0.0, 0.01, 0.0])
+    assert 0 < comp.p_value < 1 and 0 <= p < 0.05

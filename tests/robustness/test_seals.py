@@ -230,8 +230,11 @@ def test_every_committed_result_loads_as_an_older_or_sealed_folder(folder, capsy
                 assert not is_sealed(config)
 
 
-def test_eight_committed_studies_hold_their_runs():
-    assert len(committed_studies()) == 8
+def test_the_committed_studies_hold_their_runs():
+    """The studies the README and the ladders quote are among those checked above."""
+    found = {str(p.relative_to(RESULTS)) for p in committed_studies()}
+    quoted = {f"budget/{rung}" for rung in ("x1", "x5", "x25", "paper")} | {"paper-robot/x1"}
+    assert quoted <= found and len(found) >= 13
 
 
 def test_an_edited_sweep_record_or_run_is_refused(tmp_path, conevo):
