@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Collection, Mapping
 from typing import Any
 
-from conevo.validation import closest
+from conevo.validation import InputError, closest
 
 
 def split_sections(overrides: Mapping[str, Any],
@@ -33,17 +33,17 @@ def locate(key: str, sections: Mapping[str, Collection[str]]) -> tuple[str, str]
     section, dot, name = key.rpartition(".")
     if dot:
         if section not in sections:
-            raise ValueError(f"unknown section {section!r} in {key!r} "
+            raise InputError(f"unknown section {section!r} in {key!r} "
                              f"(sections: {', '.join(sections)})")
         if name not in sections[section]:
-            raise ValueError(f"unknown {section} option {name!r}{_meant(key, sections)}")
+            raise InputError(f"unknown {section} option {name!r}{_meant(key, sections)}")
         return section, name
     owners = [s for s, keys in sections.items() if key in keys]
     if len(owners) > 1:
-        raise ValueError(f"{key!r} is ambiguous: give "
+        raise InputError(f"{key!r} is ambiguous: give "
                          + " or ".join(f"{s}.{key}" for s in owners))
     if not owners:
-        raise ValueError(f"unknown option {key!r}{_meant(key, sections)}")
+        raise InputError(f"unknown option {key!r}{_meant(key, sections)}")
     return owners[0], key
 
 

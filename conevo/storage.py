@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from conevo.validation import InputError
+
 _CHECKSUM = "__sha256__"
 _TMP_PREFIX, _TMP_SUFFIX = ".", ".tmp"
 # mkstemp creates files readable by their owner only; written files get the usual mode instead
@@ -95,10 +97,10 @@ def output_path(path: str | Path, option: str = "--out") -> Path:
     """``path`` as a folder to write into; a ``ValueError`` naming it when it is empty (which
     would mean the current folder) or names a file."""
     if not str(path).strip():
-        raise ValueError(f"{option} is empty: name a folder")
+        raise InputError(f"{option} is empty: name a folder")
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"{option} {folder} is a file, not a folder")
+        raise InputError(f"{option} {folder} is a file, not a folder")
     return folder
 
 
@@ -109,9 +111,9 @@ def output_folder(path: str | Path, option: str = "--out") -> Path:
     try:
         folder.mkdir(parents=True, exist_ok=True)
     except (FileExistsError, NotADirectoryError):
-        raise ValueError(f"{option} {folder}: a part of the path is a file") from None
+        raise InputError(f"{option} {folder}: a part of the path is a file") from None
     except OSError as exc:
-        raise ValueError(f"{option} {folder}: cannot create it ({exc.strerror})") from None
+        raise InputError(f"{option} {folder}: cannot create it ({exc.strerror})") from None
     return folder
 
 
@@ -124,9 +126,9 @@ def read_text(path: str | Path) -> str:
     except FileNotFoundError:
         raise FileNotFoundError(f"no such file: {path}") from None
     except IsADirectoryError:
-        raise ValueError(f"{path}: a folder, not a file") from None
+        raise InputError(f"{path}: a folder, not a file") from None
     except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+        raise InputError(f"{path}: not UTF-8 text (byte {exc.start})") from None
 
 
 def _check_depth(obj: Any, source: str) -> None:
@@ -137,7 +139,7 @@ def _check_depth(obj: Any, source: str) -> None:
         item, depth = todo.pop()
         if isinstance(item, (dict, list)):
             if depth > MAX_DEPTH:
-                raise ValueError(f"{source}: nested deeper than {MAX_DEPTH} levels")
+                raise InputError(f"{source}: nested deeper than {MAX_DEPTH} levels")
             todo.extend((v, depth + 1) for v in (item.values() if isinstance(item, dict)
                                                   else item))
 
@@ -149,9 +151,9 @@ def _parsed(loads: Callable[[str], Any], errors: type[Exception], text: str, sou
     try:
         obj = loads(text)
     except errors as exc:
-        raise ValueError(says(exc)) from None
+        raise InputError(says(exc)) from None
     except RecursionError:
-        raise ValueError(f"{source}: nested deeper than {MAX_DEPTH} levels") from None
+        raise InputError(f"{source}: nested deeper than {MAX_DEPTH} levels") from None
     _check_depth(obj, source)
     return obj
 
@@ -181,7 +183,7 @@ def load_json(path: str | Path) -> Any:
     try:
         text = read_text(path)
     except ValueError as exc:
-        raise ValueError(f"damaged file {exc}") from None
+        raise InputError(f"damaged file {exc}") from None
     return parse_json(text, f"damaged file {path}")
 
 
@@ -189,10 +191,10 @@ def load_object(path: str | Path, keys: tuple[str, ...] = ()) -> dict[str, Any]:
     """A JSON file that must hold an object with ``keys``; anything else is named damaged."""
     obj = load_json(path)
     if not isinstance(obj, dict):
-        raise ValueError(f"damaged file {path}: not a JSON object")
+        raise InputError(f"damaged file {path}: not a JSON object")
     lacking = [k for k in keys if k not in obj]
     if lacking:
-        raise ValueError(f"damaged file {path}: no {lacking[0]!r}")
+        raise InputError(f"damaged file {path}: no {lacking[0]!r}")
     return obj
 
 
@@ -202,14 +204,14 @@ def file_digest(path: str | Path) -> str:
     try:
         return hashlib.sha256(path.read_bytes()).hexdigest()
     except FileNotFoundError:
-        raise ValueError(f"{path} is missing") from None
+        raise InputError(f"{path} is missing") from None
 
 
 def _object_digest(obj: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(without_seal(obj), sort_keys=True).encode()).hexdigest()
 
 
-class SealError(ValueError):
+class SealError(InputError):
     """A sealed file that changed, or lost its seal, after it was written; ``path`` is that
     file."""
 
@@ -282,20 +284,20 @@ def read_csv(path: str | Path, columns: tuple[str, ...]) -> list[dict[str, str]]
     try:
         text = read_text(path)
     except ValueError as exc:
-        raise ValueError(f"damaged file {exc}") from None
+        raise InputError(f"damaged file {exc}") from None
     reader = csv.DictReader(io.StringIO(text, newline=""))
     missing = [c for c in columns if c not in (reader.fieldnames or ())]
     if missing:
-        raise ValueError(f"damaged file {path}: no column {missing[0]!r}")
+        raise InputError(f"damaged file {path}: no column {missing[0]!r}")
     rows = []
     try:
         for row in reader:
             if None in row or None in row.values():
-                raise ValueError(f"damaged file {path}, line {reader.line_num}: "
+                raise InputError(f"damaged file {path}, line {reader.line_num}: "
                                  f"{len(reader.fieldnames)} values expected")
             rows.append(row)
     except csv.Error as exc:
-        raise ValueError(f"damaged file {path}, line {reader.line_num}: {exc}") from None
+        raise InputError(f"damaged file {path}, line {reader.line_num}: {exc}") from None
     return rows
 
 
@@ -314,7 +316,7 @@ def save_npz(path: str | Path, arrays: dict[str, np.ndarray]) -> Path:
     """Write named arrays as a compressed ``.npz`` with a checksum, atomically."""
     arrays = {k: np.asarray(v) for k, v in arrays.items()}
     if any(a.dtype == object for a in arrays.values()):
-        raise ValueError("object arrays cannot be stored (they would need pickling)")
+        raise InputError("object arrays cannot be stored (they would need pickling)")
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays, **{_CHECKSUM: np.array(_digest(arrays))})
     return atomic_write(path, buf.getvalue())
@@ -334,7 +336,7 @@ def npz_bytes(path: Path) -> int:
                     shape, _, dtype = read(f)
                 total += int(np.prod(shape, dtype=object)) * dtype.itemsize
     except Exception as exc:  # zip or header damage: name the file, never use it
-        raise ValueError(f"damaged file {path}: {type(exc).__name__}") from None
+        raise InputError(f"damaged file {path}: {type(exc).__name__}") from None
     return total
 
 
@@ -350,14 +352,14 @@ def load_npz(path: str | Path, max_bytes: int | None = None) -> dict[str, np.nda
     if not path.exists():
         raise FileNotFoundError(f"no such file: {path}")
     if max_bytes is not None and (size := npz_bytes(path)) > max_bytes:
-        raise ValueError(f"{path}: its arrays would need {_size(size)} of memory, more than "
+        raise InputError(f"{path}: its arrays would need {_size(size)} of memory, more than "
                          f"the {_size(max_bytes)} it may have")
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
     except Exception as exc:  # zip or header damage: name the file, never use it
-        raise ValueError(f"damaged file {path}: {type(exc).__name__}") from None
+        raise InputError(f"damaged file {path}: {type(exc).__name__}") from None
     stored = arrays.pop(_CHECKSUM, None)
     if stored is None or str(stored) != _digest(arrays):
-        raise ValueError(f"damaged file {path}: checksum mismatch")
+        raise InputError(f"damaged file {path}: checksum mismatch")
     return arrays

@@ -24,9 +24,16 @@ from typing import Any, NoReturn
 import numpy as np
 
 
+class InputError(ValueError):
+    """A user's input that conevo refuses (an option, a value, a file, a folder): the one
+    exception the command line answers with one line and exit code 2. Any other exception is
+    a bug. It is a ``ValueError``, so that the API's contract (bad input raises ``ValueError``)
+    holds for callers that catch that."""
+
+
 def fail_field(owner: str, name: str, value: Any, need: str) -> NoReturn:
-    """Raise the ``ValueError`` of a field that is not what it must be."""
-    raise ValueError(f"{owner}.{name} must be {need}, got {value!r}")
+    """Raise the :class:`InputError` of a field that is not what it must be."""
+    raise InputError(f"{owner}.{name} must be {need}, got {value!r}")
 
 
 def require(ok: bool, owner: str, name: str, value: Any, need: str) -> None:
@@ -84,11 +91,11 @@ def check_distinct(option: str, values: Any) -> None:
     """``values`` (the list an option gives, ``--envs``) is a non-empty list that names each
     value once."""
     if not isinstance(values, list) or not values:
-        raise ValueError(f"{option} is empty: give at least one")
+        raise InputError(f"{option} is empty: give at least one")
     seen = set()
     for v in values:
         if v in seen:
-            raise ValueError(f"{option} gives {v!r} twice")
+            raise InputError(f"{option} gives {v!r} twice")
         seen.add(v)
 
 
@@ -129,7 +136,7 @@ def check_int_option(name: str, value: Any, minimum: int = 1) -> None:
     """An integer option of a command (``robots`` for ``--robots``) of at least ``minimum``,
     named as the command line spells it."""
     if not is_int(value) or value < minimum:
-        raise ValueError(f"--{name} must be an integer >= {minimum}, got {value!r}")
+        raise InputError(f"--{name} must be an integer >= {minimum}, got {value!r}")
 
 
 def closest(word: str, choices: Iterable[str]) -> list[str]:

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from conevo.networks import DenseNet, DenseNets, GraphNet, GraphNets
+from conevo.validation import InputError
 
 Nets = DenseNets | GraphNets
 Network = DenseNet | GraphNet
@@ -67,9 +68,9 @@ class Candidates(Sequence):
 
     def __post_init__(self) -> None:
         if self.rows.ndim != 2 or (self.rows.size and self.rows.max() >= self.nets.size):
-            raise ValueError("rows must be [candidates, team] rows of nets")
+            raise InputError("rows must be [candidates, team] rows of nets")
         if self.groups is not None and self.groups.shape != self.rows.shape[:1]:
-            raise ValueError("groups must hold one label per candidate")
+            raise InputError("groups must hold one label per candidate")
 
     def __len__(self) -> int:
         return int(self.rows.shape[0])
@@ -122,7 +123,7 @@ def make_rng(seed: int | np.random.Generator) -> np.random.Generator:
     if isinstance(seed, np.random.Generator):
         return seed
     if isinstance(seed, (bool, float)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer or a numpy Generator, got {seed!r}")
+        raise InputError(f"seed must be a non-negative integer or a numpy Generator, got {seed!r}")
     return np.random.default_rng(int(seed))
 
 
@@ -134,7 +135,7 @@ def rng_state(rng: np.random.Generator) -> dict[str, Any]:
 def rng_from_state(state: dict[str, Any]) -> np.random.Generator:
     """A generator restored from :func:`rng_state` (PCG64 only)."""
     if state.get("bit_generator") != "PCG64":
-        raise ValueError(f"unsupported bit generator {state.get('bit_generator')!r}")
+        raise InputError(f"unsupported bit generator {state.get('bit_generator')!r}")
     bg = np.random.PCG64()
     bg.state = state
     return np.random.Generator(bg)

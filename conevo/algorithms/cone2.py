@@ -52,6 +52,7 @@ from conevo.algorithms.esp import (
 )
 from conevo.networks import DenseLayout
 from conevo.validation import (
+    InputError,
     check_bool,
     check_choice,
     check_int,
@@ -198,7 +199,7 @@ class CONE2(Strategy):
         cfg = self.config
         f = np.asarray(fitness, dtype=np.float64)
         if f.shape != cand.rows.shape or not np.isfinite(f).all():
-            raise ValueError(f"tell expects finite fitness shaped {cand.rows.shape} "
+            raise InputError(f"tell expects finite fitness shaped {cand.rows.shape} "
                              f"(trials, robots), got {np.shape(fitness)}")
         p, h, n = self.team_size, cfg.layout.n_hidden, cfg.subpop_size
         team = f.sum(axis=1)
@@ -243,7 +244,7 @@ class CONE2(Strategy):
     def best(self) -> Candidate:
         """The best-ever team, one row per robot."""
         if self._best_team is None:
-            raise ValueError("best() needs at least one tell()")
+            raise InputError("best() needs at least one tell()")
         team = self._best_team
         return Candidate(self.config.layout.assemble(team), np.arange(team.shape[0]))
 
@@ -260,7 +261,7 @@ class CONE2(Strategy):
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> CONE2:
         if state.get("strategy") != cls.name:
-            raise ValueError(f"not a CONE-2 state: strategy={state.get('strategy')!r}")
+            raise InputError(f"not a CONE-2 state: strategy={state.get('strategy')!r}")
         self = cls(CONE2Config.from_dict(state["config"]), seed=0)
         self._rng = rng_from_state(state["rng"])
         self._generation = int(state["generation"])

@@ -45,6 +45,7 @@ from conevo.algorithms.base import (
 )
 from conevo.networks import DenseLayout
 from conevo.validation import (
+    InputError,
     check_bool,
     check_choice,
     check_int,
@@ -283,7 +284,7 @@ class ESP(Strategy):
         cand = self.ask()
         f = np.asarray(fitness, dtype=np.float64).reshape(-1)
         if f.shape != (len(cand),) or not np.isfinite(f).all():
-            raise ValueError(f"tell expects {len(cand)} finite fitness values, "
+            raise InputError(f"tell expects {len(cand)} finite fitness values, "
                              f"got shape {np.shape(fitness)}")
         if self._mode == "lesion":
             self._tell_lesion(f)
@@ -295,7 +296,7 @@ class ESP(Strategy):
 
     def best(self) -> Candidate:
         if self._best is None:
-            raise ValueError("best() needs at least one tell()")
+            raise InputError("best() needs at least one tell()")
         neurons = self._best[1]
         layout = replace(self.config.layout, n_hidden=neurons.shape[0])
         return Candidate(layout.assemble(neurons[None]), np.array([0]))
@@ -395,7 +396,7 @@ class ESP(Strategy):
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> ESP:
         if state.get("strategy") != cls.name:
-            raise ValueError(f"not an ESP state: strategy={state.get('strategy')!r}")
+            raise InputError(f"not an ESP state: strategy={state.get('strategy')!r}")
         self = cls(ESPConfig.from_dict(state["config"]), seed=0)
         self._rng = rng_from_state(state["rng"])
         self._generation = int(state["generation"])

@@ -77,6 +77,7 @@ from conevo.algorithms.neat_genome import (
 )
 from conevo.networks import GraphNets
 from conevo.validation import (
+    InputError,
     check_bool,
     check_choice,
     check_int,
@@ -277,7 +278,7 @@ class NEAT(Strategy):
     def tell(self, fitness: np.ndarray) -> None:
         f = np.asarray(fitness, dtype=np.float64)
         if f.shape != (len(self._population),) or not np.isfinite(f).all():
-            raise ValueError(f"fitness must be {len(self._population)} finite values, "
+            raise InputError(f"fitness must be {len(self._population)} finite values, "
                              f"got shape {f.shape}")
         if f.max() > self._best_fitness:
             self._best_fitness = float(f.max())
@@ -296,7 +297,7 @@ class NEAT(Strategy):
 
     def best(self) -> Candidate:
         if self._best is None:
-            raise ValueError("best() needs at least one tell()")
+            raise InputError("best() needs at least one tell()")
         return Candidate(GraphNets.from_specs([self._best.spec()], slope=self.cfg.slope),
                          np.zeros(1, np.int64))
 
@@ -562,7 +563,7 @@ class NEAT(Strategy):
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> NEAT:
         if state.get("name") != cls.name:
-            raise ValueError(f"not a NEAT state (name {state.get('name')!r})")
+            raise InputError(f"not a NEAT state (name {state.get('name')!r})")
         known = {f.name for f in fields(NEATConfig)}
         cfg = NEATConfig(**{k: v for k, v in state["config"].items() if k in known})
         self = cls.__new__(cls)
@@ -595,7 +596,7 @@ class NEAT(Strategy):
         self._packed = None
         if self._species_of.shape != (len(self._population),) or (
                 self._species_of.size and self._species_of.max() >= len(self._species)):
-            raise ValueError("NEAT state: species_of does not match the population")
+            raise InputError("NEAT state: species_of does not match the population")
         self._candidates = None
         return self
 

@@ -35,6 +35,7 @@ from conevo.analysis.loading import METHOD_NAMES, METHODS, RunResult, StudyResul
 from conevo.analysis.readings import write_csv
 from conevo.analysis.statistics import mean_sd, welch
 from conevo.storage import atomic_write, output_folder, output_path
+from conevo.validation import InputError
 
 COLUMNS = ("rung", "team_trials", "env", "method", "runs", "planned", "fitness_mean",
            "fitness_sd", "cooperative_joins_mean", "cooperative_joins_sd", "team_size_mean",
@@ -64,7 +65,7 @@ def team_trials_per_run(study: StudyResults) -> int:
     try:
         return int(run["generations"]) * int(run["team_trials_per_generation"])
     except (KeyError, TypeError, ValueError):
-        raise ValueError(f"damaged file {study.folder / 'study.json'}: its profile has no "
+        raise InputError(f"damaged file {study.folder / 'study.json'}: its profile has no "
                          "generations or team trials per generation") from None
 
 
@@ -78,7 +79,7 @@ def load_ladder(folder: str | Path) -> list[Rung]:
         study = load_study(sub)
         rungs.append(Rung(sub.name, study, team_trials_per_run(study)))
     if not rungs:
-        raise ValueError(f"{folder} holds no study folder (a sub-folder with study.json)")
+        raise InputError(f"{folder} holds no study folder (a sub-folder with study.json)")
     return sorted(rungs, key=lambda r: (r.team_trials, r.name))
 
 
@@ -220,7 +221,7 @@ def write_ladder(folder: str | Path, out: str | Path | None = None) -> list[Path
     out = output_path(folder if out is None else out)
     rungs = load_ladder(folder)
     if not _envs(rungs):
-        raise ValueError(f"{folder}: no rung has a finished run yet")
+        raise InputError(f"{folder}: no rung has a finished run yet")
     rows = ladder_rows(rungs)
     figures = {
         "ladder.png": ladder_png(rungs),

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from conevo.validation import InputError
+
 #: Permutations per test: the p-value's resolution is 1 / (PERMUTATIONS + 1).
 PERMUTATIONS = 1999
 #: Level at which the test rejects exchangeable robots.
@@ -37,7 +39,7 @@ RULES = ("test", "labels")
 def check_rule(rule: str) -> str:
     """``rule`` if it is one of :data:`RULES`, else a ``ValueError`` naming them."""
     if rule not in RULES:
-        raise ValueError(f"unknown heterogeneity rule {rule!r}: choose one of "
+        raise InputError(f"unknown heterogeneity rule {rule!r}: choose one of "
                          f"{', '.join(RULES)}")
     return rule
 
@@ -75,9 +77,9 @@ def homogeneity_test(grips, permutations: int = PERMUTATIONS,
     """
     g = np.asarray(grips, dtype=np.int64)
     if g.ndim != 3 or g.shape[2] != 3 or g.size == 0 or (g < 0).any():
-        raise ValueError(f"grips must be [lifetimes, robots, 3] counts, got shape {g.shape}")
+        raise InputError(f"grips must be [lifetimes, robots, 3] counts, got shape {g.shape}")
     if not isinstance(permutations, int) or permutations < 1:
-        raise ValueError(f"permutations must be a positive integer, got {permutations!r}")
+        raise InputError(f"permutations must be a positive integer, got {permutations!r}")
     observed = float(chi_square(g.sum(axis=0)))
     pooled = g.sum(axis=0)
     if (pooled.sum(axis=1) > 0).sum() < 2 or (pooled.sum(axis=0) > 0).sum() < 2:

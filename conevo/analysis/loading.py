@@ -29,6 +29,7 @@ import numpy as np
 
 from conevo.seals import COOPERATION_KEYS, final_requirement, older_note, requirement
 from conevo.storage import check_seal, is_sealed, load_object, read_csv
+from conevo.validation import InputError
 
 METHODS = ("cone2", "neat")
 METHOD_NAMES = {"cone2": "CONE-2", "neat": "NEAT"}
@@ -115,7 +116,7 @@ def load_study(folder: str | Path) -> StudyResults:
     if not study_path.exists():
         kind = (": it holds a report; give the study folder that conevo study or conevo "
                 "reproduce wrote" if (folder / "report.md").exists() else "")
-        raise ValueError(f"{folder} is not a study folder (no study.json){kind}")
+        raise InputError(f"{folder} is not a study folder (no study.json){kind}")
     record = load_object(study_path, ("profile", "seed", "runs"))
     older = [] if check_seal(study_path, record) else ["study.json"]
     try:
@@ -123,13 +124,13 @@ def load_study(folder: str | Path) -> StudyResults:
         planned = {(int(r["env"]), str(r["method"]), int(r["run"])): Path(r["folder"]).name
                    for r in record["runs"]}
     except (KeyError, TypeError, ValueError) as exc:
-        raise ValueError(f"damaged file {study_path}: {type(exc).__name__} {exc}") from None
+        raise InputError(f"damaged file {study_path}: {type(exc).__name__} {exc}") from None
     runs, records = [], {}
     results_path = folder / "results.csv"
     listed = read_results(results_path)
     for key, row in listed.items():
         if key not in planned:
-            raise ValueError(f"damaged file {results_path}: run {key} is not in study.json")
+            raise InputError(f"damaged file {results_path}: run {key} is not in study.json")
         run, records[planned[key]] = _load_run(folder / "runs" / planned[key], key)
         _check_row(row, run, results_path)
         older += [f"runs/{planned[key]}/{name}" for name, obj in (
@@ -165,7 +166,7 @@ def check_one_reading(records: dict[str, dict[str, Any]]) -> None:
     for name, record in records.items():
         config = record["config"]
         if not isinstance(config, dict):
-            raise ValueError(f"damaged file {name}/config.json: config is not a mapping")
+            raise InputError(f"damaged file {name}/config.json: config is not a mapping")
         parts = {"task": config.get("task"), "run": config.get("run"),
                  (config.get("method"), "algorithm"): config.get("algorithm")}
         for part, options in parts.items():
@@ -175,13 +176,13 @@ def check_one_reading(records: dict[str, dict[str, Any]]) -> None:
             other, seen = first[part]
             if options != seen:
                 if not (isinstance(options, dict) and isinstance(seen, dict)):
-                    raise ValueError(f"the runs {other} and {name} differ in their "
+                    raise InputError(f"the runs {other} and {name} differ in their "
                                      f"{part if isinstance(part, str) else 'algorithm'} "
                                      "section: a study's runs must share one reading")
                 key = next(k for k in sorted(set(options) | set(seen), key=str)
                            if options.get(k) != seen.get(k))
                 section = part if isinstance(part, str) else part[0]
-                raise ValueError(f"the runs {other} and {name} differ in {section}.{key} "
+                raise InputError(f"the runs {other} and {name} differ in {section}.{key} "
                                  f"({seen.get(key)!r}, {options.get(key)!r}): a study's runs "
                                  "must share one reading")
 
@@ -189,7 +190,7 @@ def check_one_reading(records: dict[str, dict[str, Any]]) -> None:
 def read_results(path: Path) -> dict[tuple[int, str, int], dict[str, str]]:
     """The rows of a ``results.csv`` by (env, method, run), checked."""
     if not path.exists():
-        raise ValueError(f"{path} is missing: the study has not started, or this is not a "
+        raise InputError(f"{path} is missing: the study has not started, or this is not a "
                          "study folder")
     rows: dict[tuple[int, str, int], dict[str, str]] = {}
     for line, row in enumerate(read_csv(path, RESULT_FIELDS), start=2):
@@ -197,11 +198,11 @@ def read_results(path: Path) -> dict[tuple[int, str, int], dict[str, str]]:
             key = (int(row["env"]), row["method"], int(row["run"]))
             float(row["team_fitness"])
         except (TypeError, ValueError):
-            raise ValueError(f"damaged file {path}, line {line}: {row}") from None
+            raise InputError(f"damaged file {path}, line {line}: {row}") from None
         if key[1] not in METHODS:
-            raise ValueError(f"damaged file {path}, line {line}: method {key[1]!r}")
+            raise InputError(f"damaged file {path}, line {line}: method {key[1]!r}")
         if key in rows:
-            raise ValueError(f"damaged file {path}, line {line}: run {key} listed twice")
+            raise InputError(f"damaged file {path}, line {line}: run {key} listed twice")
         rows[key] = row
     return rows
 
@@ -214,7 +215,7 @@ def _check_row(row: dict[str, str], run: RunResult, path: Path) -> None:
             continue
         value = run.final.get(column)
         if not (cell == "" if value is None else _same_number(cell, value)):
-            raise ValueError(f"{path} and {run.folder / 'final.json'} disagree on the "
+            raise InputError(f"{path} and {run.folder / 'final.json'} disagree on the "
                              f"{column} of run {(run.env, run.method, run.run)}")
 
 
@@ -238,7 +239,7 @@ def _check_unlisted(folder: Path, path: Path) -> None:
             final, load_object(folder / "config.json")))
     except ValueError:
         return  # damaged: not finished (a resume of the study recreates or redoes it)
-    raise ValueError(f"{path} does not list {folder.name}, which has finished: resume the "
+    raise InputError(f"{path} does not list {folder.name}, which has finished: resume the "
                      "study (conevo study --resume) to bring results.csv up to date")
 
 
@@ -246,12 +247,12 @@ def _load_run(folder: Path, key: tuple[int, str, int]) -> tuple[RunResult, dict[
     """A finished run, checked, and the record of its ``config.json``."""
     final_path = folder / "final.json"
     if not final_path.exists():
-        raise ValueError(f"{final_path} is missing but results.csv lists the run as finished")
+        raise InputError(f"{final_path} is missing but results.csv lists the run as finished")
     final = load_object(final_path, FINAL_FIELDS)
     record = load_object(folder / "config.json", ("config",))
     check_seal(final_path, final, final_requirement(final, record))
     if (final["env"], final["method"]) != key[:2]:
-        raise ValueError(f"{final_path} belongs to env {final['env']} {final['method']}, "
+        raise InputError(f"{final_path} belongs to env {final['env']} {final['method']}, "
                          f"not to the run {key} of results.csv")
     _fitness(final, final_path)
     for name in COOPERATION_FIELDS:
@@ -271,12 +272,12 @@ def _load_run(folder: Path, key: tuple[int, str, int]) -> tuple[RunResult, dict[
 def read_metrics(path: Path) -> dict[str, np.ndarray]:
     """The columns of a run's ``metrics.csv`` the analysis plots, as float arrays."""
     if not path.exists():
-        raise ValueError(f"{path} is missing")
+        raise InputError(f"{path} is missing")
     lines = read_csv(path, METRIC_FIELDS)
     try:
         rows = [[float(row[c]) for c in METRIC_FIELDS] for row in lines]
     except ValueError:
-        raise ValueError(f"damaged file {path}: a value is not a number") from None
+        raise InputError(f"damaged file {path}: a value is not a number") from None
     table = np.array(rows, dtype=float).reshape(len(rows), len(METRIC_FIELDS))
     return {c: table[:, i] for i, c in enumerate(METRIC_FIELDS)}
 
@@ -307,4 +308,4 @@ def _number(obj: dict[str, Any], key: str, path: Path) -> None:
     value = obj[key]
     if isinstance(value, bool) or not isinstance(value, (int, float)) or \
             not math.isfinite(value):
-        raise ValueError(f"damaged file {path}: {key} is not a number")
+        raise InputError(f"damaged file {path}: {key} is not a number")

@@ -58,6 +58,7 @@ from conevo.analysis.tables import (
 )
 from conevo.source import git_commit
 from conevo.storage import atomic_write, output_path
+from conevo.validation import InputError
 
 REPRODUCED, NOT_REPRODUCED, INCONCLUSIVE = "reproduced", "not reproduced", "inconclusive"
 SUPPORTS, CONTRADICTS, UNDECIDED = "supports", "contradicts", "undecided"
@@ -476,7 +477,7 @@ def write_report(study_dir: str | Path, out_dir: str | Path,
     out = output_path(out_dir)
     study = load_study(study_dir)
     if not study.runs:
-        raise ValueError(f"{study_dir} holds no finished run yet")
+        raise InputError(f"{study_dir} holds no finished run yet")
     comps = comparisons(study)
     teams = table4(study, labelling)
     cells = cooperation_cells(study)

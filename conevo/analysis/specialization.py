@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from conevo.validation import InputError
+
 TYPES = ("A", "B", "C")
 #: The label of a robot that is not a specialist (inactive robots included).
 NON_SPECIALIST = "none"
@@ -49,9 +51,9 @@ def switch_count(sequence: Sequence[Any]) -> int:
 def degree(switches: int, grips: int) -> float:
     """S = A / (m - 1) of one lifetime; NaN when the robot never gripped (m = 0)."""
     if grips < 0 or switches < 0:
-        raise ValueError(f"grip and switch counts must be >= 0, got m={grips}, A={switches}")
+        raise InputError(f"grip and switch counts must be >= 0, got m={grips}, A={switches}")
     if switches > max(grips - 1, 0):
-        raise ValueError(f"{switches} switches are impossible with {grips} grips")
+        raise InputError(f"{switches} switches are impossible with {grips} grips")
     if grips == 0:
         return float("nan")
     if grips == 1:
@@ -82,7 +84,7 @@ class Behaviour:
 def check_s_reading(reading: str) -> str:
     """``reading`` if it is one of :data:`S_READINGS`, else a ``ValueError`` naming them."""
     if reading not in S_READINGS:
-        raise ValueError(f"unknown S reading {reading!r}: choose one of "
+        raise InputError(f"unknown S reading {reading!r}: choose one of "
                          f"{', '.join(S_READINGS)}")
     return reading
 
@@ -100,7 +102,7 @@ def robot_degree(grips: np.ndarray, switches: np.ndarray, reading: str = "lifeti
         return float(switches.sum()) / possible if possible else float("nan")
     if reading == "iterations":
         if steps is None or len(steps) != len(grips):
-            raise ValueError("the iterations reading of S needs the steps of every lifetime")
+            raise InputError("the iterations reading of S needs the steps of every lifetime")
         per_life = np.where(grips > 0, switches / np.maximum(np.asarray(steps) - 1, 1), np.nan)
     return float(np.nanmean(per_life)) if np.isfinite(per_life).any() else float("nan")
 
@@ -116,7 +118,7 @@ def robot_behaviour(grips: Any, switches: Any, hold_steps: Any, reading: str = "
     a = _counts(switches, "switches", 1)
     h = _counts(hold_steps, "hold_steps", 2)
     if g.shape[1] != 3 or h.shape != g.shape or a.shape != g.shape[:1]:
-        raise ValueError(f"per-lifetime logs disagree in shape: grips {g.shape}, switches "
+        raise InputError(f"per-lifetime logs disagree in shape: grips {g.shape}, switches "
                          f"{a.shape}, hold_steps {h.shape}")
     s = robot_degree(g.sum(axis=1), a, reading, None if steps is None
                      else _counts(steps, "steps", 1))
@@ -142,14 +144,14 @@ def team_behaviour(logs: Mapping[str, Any], reading: str = "lifetime") -> list[B
         a = _counts(logs["switches"], "switches", 2)
         h = _counts(logs["hold_steps"], "hold_steps", 3)
     except KeyError as exc:
-        raise ValueError(f"the logs lack {exc}") from None
+        raise InputError(f"the logs lack {exc}") from None
     if a.shape != g.shape[:2] or h.shape != g.shape:
-        raise ValueError(f"per-lifetime logs disagree in shape: grips {g.shape}, switches "
+        raise InputError(f"per-lifetime logs disagree in shape: grips {g.shape}, switches "
                          f"{a.shape}, hold_steps {h.shape}")
     steps = None
     if reading == "iterations":
         if "steps" not in logs:
-            raise ValueError("the logs lack 'steps' (the iterations reading of S needs them)")
+            raise InputError("the logs lack 'steps' (the iterations reading of S needs them)")
         steps = _counts(logs["steps"], "steps", 1)
     return [robot_behaviour(g[:, r], a[:, r], h[:, r], reading, steps)
             for r in range(g.shape[1])]
@@ -159,7 +161,7 @@ def composition(labels: Sequence[str]) -> dict[str, int]:
     """Robots per label: ``{"A": n, "B": n, "C": n, "none": n}`` (a Table IV row)."""
     unknown = set(labels) - set(TYPES) - {NON_SPECIALIST}
     if unknown:
-        raise ValueError(f"unknown label {sorted(unknown)[0]!r}")
+        raise InputError(f"unknown label {sorted(unknown)[0]!r}")
     return {t: sum(1 for x in labels if x == t) for t in (*TYPES, NON_SPECIALIST)}
 
 
@@ -172,9 +174,9 @@ def _counts(value: Any, name: str, ndim: int) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an array of counts") from None
+        raise InputError(f"{name} must be an array of counts") from None
     if arr.ndim != ndim or arr.size == 0:
-        raise ValueError(f"{name} must be a non-empty {ndim}-d array, got shape {arr.shape}")
+        raise InputError(f"{name} must be a non-empty {ndim}-d array, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)) or np.any(arr < 0) or np.any(arr != np.round(arr)):
-        raise ValueError(f"{name} must hold non-negative integer counts")
+        raise InputError(f"{name} must hold non-negative integer counts")
     return arr.astype(np.int64)

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from conevo.validation import InputError
+
 #: Significance level of every test of the report (decisions I3).
 ALPHA = 0.05
 NAN = float("nan")
@@ -50,7 +52,7 @@ def sample(values: Sequence[float], name: str = "sample") -> np.ndarray:
     """Values as a float array; non-finite values are a mistake of the caller."""
     arr = np.asarray(values, dtype=float).ravel()
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} holds a value that is not a finite number")
+        raise InputError(f"{name} holds a value that is not a finite number")
     return arr
 
 

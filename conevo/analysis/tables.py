@@ -27,6 +27,7 @@ from conevo.analysis.specialization import (
     is_heterogeneous,
     team_behaviour,
 )
+from conevo.validation import InputError
 
 #: The paper's Table IV (CONE-2 only): A, B, C specialists and non-specialists per env.
 PAPER_TABLE4 = {1: (0, 0, 0, 3), 2: (4, 4, 2, 0), 3: (4, 4, 2, 0), 4: (3, 4, 3, 0),
@@ -97,7 +98,7 @@ def team_composition(run: RunResult, labelling: Labelling = DEFAULT_LABELLING) -
         robots = team_behaviour(run.final, labelling.s_reading)
         test = homogeneity_test(run.final["grips"])
     except ValueError as exc:
-        raise ValueError(f"damaged file {run.folder / 'final.json'}: {exc}") from None
+        raise InputError(f"damaged file {run.folder / 'final.json'}: {exc}") from None
     labels = [b.label for b in robots]
     by_labels = is_heterogeneous(labels)
     return TeamComposition(env=run.env, method=run.method, run=run.run,

@@ -25,7 +25,7 @@ from conevo.algorithms.base import Candidate, Candidates, Strategy
 from conevo.algorithms.esp import ESP, Breeding, ESPConfig
 from conevo.algorithms.neat import NEAT, NEATConfig
 from conevo.networks import DenseLayout
-from conevo.validation import is_int
+from conevo.validation import InputError, is_int
 
 
 @dataclass
@@ -52,7 +52,7 @@ class BenchmarkTask(ABC):
         publication's, :attr:`max_evaluations`)."""
         if budget is not None:
             if not is_int(budget) or budget < 1:
-                raise ValueError(f"{self.name} task.budget must be a positive integer, "
+                raise InputError(f"{self.name} task.budget must be a positive integer, "
                                  f"got {budget!r}")
             self.max_evaluations = int(budget)
 
@@ -69,11 +69,11 @@ class BenchmarkTask(ABC):
 
     def neat_config(self, **overrides: Any) -> NEATConfig:
         """The NEAT preset of the publication this benchmark is compared with."""
-        raise ValueError(f"{self.name} has no NEAT preset")
+        raise InputError(f"{self.name} has no NEAT preset")
 
     def esp_config(self, **overrides: Any) -> ESPConfig:
         """The ESP preset of the publication this benchmark is compared with."""
-        raise ValueError(f"{self.name} has no ESP preset")
+        raise InputError(f"{self.name} has no ESP preset")
 
     def make_strategy(self, algo: str, seed: int,
                       overrides: dict[str, Any] | None = None) -> Strategy:
@@ -82,7 +82,7 @@ class BenchmarkTask(ABC):
             return NEAT(self.neat_config(**(overrides or {})), seed)
         if algo == "esp":
             return ESP(self.esp_config(**(overrides or {})), seed)
-        raise ValueError(f"{self.name}: unknown algorithm {algo!r} (expected 'neat' or 'esp')")
+        raise InputError(f"{self.name}: unknown algorithm {algo!r} (expected 'neat' or 'esp')")
 
 
 def preset_keys() -> dict[str, frozenset[str]]:
@@ -112,4 +112,4 @@ def check_names(overrides: dict[str, Any], known: frozenset[str], section: str) 
     """Raise a ValueError naming the first override that is not a field of ``section``."""
     unknown = sorted(set(overrides) - known)
     if unknown:
-        raise ValueError(f"unknown {section} option {unknown[0]!r}")
+        raise InputError(f"unknown {section} option {unknown[0]!r}")

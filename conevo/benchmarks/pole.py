@@ -42,7 +42,7 @@ from conevo.networks import (
     dense_forward_team,
     graph_forward_row,
 )
-from conevo.validation import is_int, is_real
+from conevo.validation import InputError, is_int, is_real
 
 GRAVITY = -9.8
 MASS_CART = 1.0
@@ -197,18 +197,18 @@ def simulate(nets: DenseNets | GraphNets, velocities: bool, starts: np.ndarray, 
     sensors = 6 if velocities else 3
     if isinstance(nets, DenseNets):
         if nets.n_inputs != sensors + 1 or nets.n_outputs < 1:
-            raise ValueError(f"dense networks need {sensors + 1} inputs (the last is the constant "
+            raise InputError(f"dense networks need {sensors + 1} inputs (the last is the constant "
                              f"{DENSE_BIAS_INPUT}), got {nets.n_inputs}")
         dense, d, g = True, (nets.w_in, nets.w_ctx, nets.b_hid, nets.w_out, nets.b_out,
                              nets.slope), _NO_GRAPH
     elif isinstance(nets, GraphNets):
         if nets.n_inputs != sensors or nets.n_outputs < 1:
-            raise ValueError(f"graph networks need {sensors} inputs, got {nets.n_inputs}")
+            raise InputError(f"graph networks need {sensors} inputs, got {nets.n_inputs}")
         dense, d = False, _NO_DENSE
         g = (nets.order, nets.n_compute, nets.in_start, nets.in_src, nets.in_w, nets.n_slots,
              nets.slope)
     else:
-        raise ValueError(f"unsupported network batch {type(nets).__name__}")
+        raise InputError(f"unsupported network batch {type(nets).__name__}")
     steps = np.zeros(len(net_of), np.int64)
     jiggle = np.zeros(len(net_of))
     run_episodes(dense, *d, *g, float(graph_bias), net_of, starts, velocities, int(max_steps),
@@ -259,17 +259,17 @@ class _DoublePole(BenchmarkTask):
                  esp_hidden: int = ESP_HIDDEN) -> None:
         super().__init__(budget)
         if not is_real(graph_bias) or not np.isfinite(graph_bias):
-            raise ValueError(f"{self.name} task.graph_bias must be a finite number, "
+            raise InputError(f"{self.name} task.graph_bias must be a finite number, "
                              f"got {graph_bias!r}")
         if not is_int(esp_hidden) or esp_hidden < 1:
-            raise ValueError(f"{self.name} task.esp_hidden must be a positive integer, "
+            raise InputError(f"{self.name} task.esp_hidden must be a positive integer, "
                              f"got {esp_hidden!r}")
         self.graph_bias = float(graph_bias)
         self.esp_hidden = int(esp_hidden)
 
     def _nets(self, candidates: Candidates) -> tuple[DenseNets | GraphNets, np.ndarray]:
         if candidates.team_size != 1:
-            raise ValueError(f"{self.name} evaluates single networks, got teams of "
+            raise InputError(f"{self.name} evaluates single networks, got teams of "
                              f"{candidates.team_size}")
         return candidates.nets, candidates.rows[:, 0]
 
@@ -363,7 +363,7 @@ class DoublePoleNoVelocities(_DoublePole):
         for option, value, choices in (("champion", champion, CHAMPION_CHOICES),
                                        ("count", count, COUNT_CHOICES)):
             if value not in choices:
-                raise ValueError(f"dpnv task.{option} must be one of "
+                raise InputError(f"dpnv task.{option} must be one of "
                                  f"{', '.join(map(repr, choices))}, got {value!r}")
         self.champion, self.count = champion, count
         self.start_run()

@@ -22,7 +22,7 @@ import numpy as np
 from conevo.benchmarks.base import BenchmarkTask, preset_keys
 from conevo.networks import GraphNets
 from conevo.overrides import split_sections
-from conevo.validation import check_int_option
+from conevo.validation import InputError, check_int_option
 
 #: Task name -> "module:class" of its BenchmarkTask (imported on first use).
 TASKS = {
@@ -55,12 +55,12 @@ PUBLISHED: dict[tuple[str, str], dict[str, Any]] = {
 def task_class(name: str) -> type[BenchmarkTask]:
     """The class of the benchmark task registered as ``name``."""
     if name not in TASKS:
-        raise ValueError(f"unknown benchmark {name!r} (expected one of {', '.join(TASKS)})")
+        raise InputError(f"unknown benchmark {name!r} (expected one of {', '.join(TASKS)})")
     module, cls_name = TASKS[name].split(":")
     try:
         return getattr(importlib.import_module(module), cls_name)
     except (ImportError, AttributeError) as exc:
-        raise ValueError(f"benchmark {name!r} is not available: {exc}") from exc
+        raise InputError(f"benchmark {name!r} is not available: {exc}") from exc
 
 
 def make_task(name: str, options: dict[str, Any] | None = None) -> BenchmarkTask:
@@ -70,7 +70,7 @@ def make_task(name: str, options: dict[str, Any] | None = None) -> BenchmarkTask
     known = set(inspect.signature(cls).parameters)
     unknown = sorted(set(options) - known)
     if unknown:
-        raise ValueError(f"unknown {name} task option {unknown[0]!r}"
+        raise InputError(f"unknown {name} task option {unknown[0]!r}"
                          + (f" (options: {', '.join(sorted(known))})" if known else ""))
     return cls(**options)
 
@@ -81,13 +81,13 @@ def split_settings(task_name: str, algo: str, settings: dict[str, Any]
     ``esp.FIELD``, ``task.OPTION`` or a bare key) as (overrides of ``algo``'s preset, task
     options); a field of the algorithm not run is refused."""
     if algo not in ALGOS:
-        raise ValueError(f"unknown algorithm {algo!r} (expected one of {', '.join(ALGOS)})")
+        raise InputError(f"unknown algorithm {algo!r} (expected one of {', '.join(ALGOS)})")
     task_keys = frozenset(inspect.signature(task_class(task_name)).parameters)
     keys = {**preset_keys(), "task": task_keys}
     sections = split_sections(settings, keys)
     for other in ALGOS:
         if other != algo and sections[other]:
-            raise ValueError(f"{other}.{next(iter(sections[other]))}: {other} options need "
+            raise InputError(f"{other}.{next(iter(sections[other]))}: {other} options need "
                              f"--algo {other}")
     return sections[algo], sections["task"]
 
@@ -152,7 +152,7 @@ def benchmark(task_name: str, algo: str, runs: int, seed: int = 0,
     ``overrides`` change fields of the algorithm's preset, ``task_options`` the task's
     options; both are recorded in the result."""
     if algo not in ALGOS:
-        raise ValueError(f"unknown algorithm {algo!r} (expected one of {', '.join(ALGOS)})")
+        raise InputError(f"unknown algorithm {algo!r} (expected one of {', '.join(ALGOS)})")
     check_int_option("runs", runs)
     check_int_option("seed", seed, 0)
     task = make_task(task_name, task_options)

@@ -24,6 +24,7 @@ from conevo.algorithms.esp import ESPConfig
 from conevo.algorithms.neat import NEATConfig
 from conevo.benchmarks.base import BenchmarkTask, Evaluation, esp_preset, neat_preset
 from conevo.networks import DenseLayout, DenseNets, GraphNets, dense_forward, graph_forward
+from conevo.validation import InputError
 
 INPUTS = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]])
 TARGETS = np.array([0.0, 1.0, 1.0, 0.0])
@@ -90,7 +91,7 @@ def evaluate_nets(nets: GraphNets | DenseNets) -> tuple[np.ndarray, np.ndarray]:
         out = xor_outputs_dense(nets.w_in, nets.w_ctx, nets.b_hid, nets.w_out, nets.b_out,
                                 nets.slope, INPUTS, STEPS)
     else:
-        raise ValueError(f"XOR evaluates networks with 2 inputs, got {type(nets).__name__} "
+        raise InputError(f"XOR evaluates networks with 2 inputs, got {type(nets).__name__} "
                          f"with {nets.n_inputs}")
     fitness = (4.0 - np.abs(out - TARGETS).sum(axis=1)) ** 2
     solved = ((out >= 0.5) == (TARGETS >= 0.5)).all(axis=1)
@@ -109,7 +110,7 @@ class XOR(BenchmarkTask):
 
     def evaluate(self, candidates: Candidates) -> Evaluation:
         if candidates.team_size != 1:
-            raise ValueError("XOR evaluates single networks, not teams")
+            raise InputError("XOR evaluates single networks, not teams")
         fitness, solved = evaluate_nets(candidates.nets)
         rows = candidates.rows[:, 0]
         return Evaluation(fitness[rows], solved[rows], len(candidates))

@@ -3,10 +3,12 @@
 Each module listed in ``COMMAND_MODULES`` adds its subcommands with ``register(subparsers)``;
 a subcommand's handler, ``cmd_NAME``, takes the parsed arguments, calls the one library
 function that does the work, prints what it returns and returns an exit code. A user's mistake
-(bad option, impossible value, unreadable file) is one line on stderr and exit code 2, and so
-is an operating-system error (a full disk, a read-only folder), naming the file. A misspelt
-option, command or choice is answered with the closest valid spellings (:class:`Parser`);
-options are never abbreviated.
+(bad option, impossible value, unreadable file: an :class:`~conevo.validation.InputError`) is
+one line on stderr and exit code 2, and so is an operating-system error (a full disk, a
+read-only folder), naming the file. Any other exception is a bug: one line saying so and
+where its traceback was written, exit code 1 (``--debug``, given before or after the command,
+or ``CONEVO_DEBUG=1`` prints it). A misspelt option, command or choice is answered with the
+closest valid spellings (:class:`Parser`); options are never abbreviated.
 """
 
 from __future__ import annotations
@@ -17,9 +19,11 @@ import importlib
 import os
 import re
 import sys
+import tempfile
+import traceback
 from typing import Any
 
-from conevo.validation import did_you_mean
+from conevo.validation import InputError, did_you_mean
 
 COMMAND_MODULES = (
     "conevo.cli.task_commands",
@@ -47,6 +51,8 @@ key with its value."""
 #: argparse's message for a value outside an option's choices (any Python from 3.10 on).
 INVALID_CHOICE = re.compile(r"argument (?P<name>.+?): invalid choice: (?P<value>'.*?'|\S+)")
 NEGATIVE_NUMBER = re.compile(r"^-\d+$|^-\d*\.\d+$")
+#: Set to anything but ``""`` or ``"0"``, it makes a bug's traceback print (as ``--debug``).
+DEBUG_VARIABLE = "CONEVO_DEBUG"
 
 
 class Parser(argparse.ArgumentParser):
@@ -59,6 +65,9 @@ class Parser(argparse.ArgumentParser):
         kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
         super().__init__(*args, **kwargs)
         self._given: list[str] = []
+        # every command takes it, so that it may follow the command as well as precede it
+        self.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                          help=f"print the traceback of a bug (as {DEBUG_VARIABLE}=1 does)")
 
     def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
         self._given = list(sys.argv[1:] if args is None else args)
@@ -138,14 +147,14 @@ def build_parser() -> Parser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the console script."""
+    """Entry point of the console script: 0 done, 2 a user's input refused (one line), 1 a
+    bug (its traceback kept in a file, printed with ``--debug``), 130 interrupted."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, PermissionError, IsADirectoryError) as exc:
-        message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        sys.stderr.write(f"conevo {args.command}: error: {message}\n")
-        return 2
+    except (InputError, FileNotFoundError, PermissionError, IsADirectoryError) as exc:
+        return _refused(args.command, str(exc).splitlines()[0] if str(exc) else
+                        type(exc).__name__)
     except KeyboardInterrupt:
         sys.stderr.write("conevo: interrupted\n")
         return 130
@@ -155,9 +164,46 @@ def main(argv: list[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
     except OSError as exc:
-        message = f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc)
-        sys.stderr.write(f"conevo {args.command}: error: {message}\n")
-        return 2
+        return _refused(args.command,
+                        f"{exc.filename}: {exc.strerror}" if exc.filename else str(exc))
+    except Exception as exc:  # noqa: BLE001 - anything else is conevo's fault, not the user's
+        return _bug(args.command, exc, getattr(args, "debug", False) or _debug_variable())
+
+
+def _refused(command: str, message: str) -> int:
+    """A user's input refused: one line naming the culprit, exit code 2."""
+    sys.stderr.write(f"conevo {command}: error: {message}\n")
+    return 2
+
+
+def _debug_variable() -> bool:
+    return os.environ.get(DEBUG_VARIABLE, "") not in ("", "0")
+
+
+def _bug(command: str, exc: Exception, debug: bool) -> int:
+    """An exception no validation raised: a bug of conevo, said as one, its traceback written
+    to a file (and printed when ``debug``), exit code 1."""
+    trace = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+    where = _keep_traceback(command, trace)
+    if debug:
+        sys.stderr.write(trace)
+    sys.stderr.write(f"conevo {command}: bug: {type(exc).__name__}: "
+                     f"{str(exc).splitlines()[0] if str(exc) else '(no message)'}; this is an "
+                     f"error in conevo, not in your input: please report it with {where}"
+                     f"{'' if debug else f' (--debug or {DEBUG_VARIABLE}=1 prints it)'}\n")
+    return 1
+
+
+def _keep_traceback(command: str, trace: str) -> str:
+    """Write a bug's traceback to a new file in the temporary folder; its path, or what kept
+    it from being written."""
+    try:
+        fd, path = tempfile.mkstemp(prefix=f"conevo-bug-{command}-", suffix=".txt")
+        with os.fdopen(fd, "w") as f:
+            f.write(trace)
+    except OSError as exc:
+        return f"its traceback (not written: {exc.strerror})"
+    return f"its traceback, written to {path}"
 
 
 if __name__ == "__main__":  # pragma: no cover

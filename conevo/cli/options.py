@@ -13,6 +13,8 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
+from conevo.validation import InputError
+
 #: The ``--profile`` of the experiment commands.
 PROFILE_HELP = ("first, quick (default), paper, smoke, or a .toml file (conevo options "
                 "--profile P lists its values)")
@@ -71,7 +73,7 @@ def parse_assignments(items: list[str] | None) -> dict[str, Any]:
     for item in items or []:
         key, sep, value = item.partition("=")
         if not sep or not key.strip():
-            raise ValueError(f"--set expects key=value, got {item!r}")
+            raise InputError(f"--set expects key=value, got {item!r}")
         out[key.strip()] = parse_value(value)
     return out
 

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from conevo.storage import load_npz, parse_json, save_npz
+from conevo.validation import InputError
 
 _JSON = "__state__"
 _ARRAY = "__array__"
@@ -67,9 +68,9 @@ def load_state(path: str | Path) -> dict[str, Any]:
         state = _join(parse_json(str(members.pop(_JSON)), f"damaged file {path}"),
                       {k[1:]: v for k, v in members.items()})
     except (KeyError, TypeError):
-        raise ValueError(f"damaged file {path}: no state inside") from None
+        raise InputError(f"damaged file {path}: no state inside") from None
     if not isinstance(state, dict):
-        raise ValueError(f"damaged file {path}: no state inside")
+        raise InputError(f"damaged file {path}: no state inside")
     return state
 
 

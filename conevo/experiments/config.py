@@ -27,7 +27,7 @@ from conevo.overrides import locate, split_sections
 from conevo.storage import parse_toml, read_text
 from conevo.task.options import TASK_KEYS, task_params
 from conevo.task.params import PREFERRED, TaskParams, model_name
-from conevo.validation import check_int, check_numbers, did_you_mean
+from conevo.validation import InputError, check_int, check_numbers, did_you_mean
 
 SECTIONS = ("run", "task", "cone2", "neat")
 METHODS = ("cone2", "neat")
@@ -64,17 +64,17 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
     else:
         path = Path(name_or_path)
         if not path.suffix == ".toml" or not path.exists():
-            raise ValueError(f"unknown profile {name_or_path!r}"
+            raise InputError(f"unknown profile {name_or_path!r}"
                              f"{did_you_mean(name_or_path, profile_names())}: choose one of "
                              f"{', '.join(profile_names())} or give a .toml file")
         text, source = read_text(path), str(path)
     data = parse_toml(text, f"profile {source}")
     unknown = set(data) - set(SECTIONS) - {"description"}
     if unknown:
-        raise ValueError(f"profile {source}: unknown section {sorted(unknown)[0]!r}")
+        raise InputError(f"profile {source}: unknown section {sorted(unknown)[0]!r}")
     for section in SECTIONS:
         if not isinstance(data.get(section, {}), dict):
-            raise ValueError(f"profile {source}: {section} must be a table ([{section}]), "
+            raise InputError(f"profile {source}: {section} must be a table ([{section}]), "
                              f"got {data[section]!r}")
     profile = {s: dict(data.get(s, {})) for s in SECTIONS}
     profile["name"] = source
@@ -154,7 +154,7 @@ class RunConfig:
                        task=TaskParams.from_dict(d["task"]), algorithm=dict(d["algorithm"]),
                        **{k: {**RUN_DEFAULTS, **d["run"]}[k] for k in RUN_KEYS})
         except (KeyError, TypeError) as exc:
-            raise ValueError(f"not a run configuration ({type(exc).__name__} {exc})") from None
+            raise InputError(f"not a run configuration ({type(exc).__name__} {exc})") from None
 
 
 def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunConfig:
@@ -164,11 +164,11 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     from conevo.task.environments import get_environment
 
     if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}{did_you_mean(str(method), METHODS)}: "
+        raise InputError(f"unknown method {method!r}{did_you_mean(str(method), METHODS)}: "
                          f"choose {' or '.join(METHODS)}")
     get_environment(env)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+        raise InputError(f"seed must be a non-negative integer, got {seed!r}")
     keys = profile_keys()
     for section in SECTIONS:
         for key in sorted(profile[section]):
@@ -177,7 +177,7 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     run = {**RUN_DEFAULTS, **profile["run"]}
     missing = set(RUN_KEYS) - set(run)
     if missing:
-        raise ValueError(f"profile {profile['name']} lacks run option {sorted(missing)[0]!r}")
+        raise InputError(f"profile {profile['name']} lacks run option {sorted(missing)[0]!r}")
     for key, (low, high) in RUN_KEYS.items():
         check_int("run", key, run[key], low, high)
     params = task_params(profile["task"])

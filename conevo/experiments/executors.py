@@ -34,6 +34,8 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from typing import Any
 
+from conevo.validation import InputError
+
 #: Seconds between a worker's checks that the process that started it is alive.
 WATCH_S = 0.5
 _PR_SET_PDEATHSIG = 1  # prctl(2)
@@ -106,7 +108,7 @@ class ProcessExecutor:
 
     def __init__(self, workers: int) -> None:
         if workers < 1:
-            raise ValueError(f"--workers must be >= 1, got {workers}")
+            raise InputError(f"--workers must be >= 1, got {workers}")
         self.workers = workers
         self.threads = max(1, cores() // workers)
 
@@ -125,7 +127,7 @@ class ProcessExecutor:
                 yield future.result()
             done = True
         except BrokenProcessPool:
-            raise ValueError("a worker process died (killed, or out of memory); the finished "
+            raise InputError("a worker process died (killed, or out of memory); the finished "
                              "runs are kept: run again with --resume") from None
         finally:
             # after a failure, report it at once: runs still in progress go on in their
@@ -147,7 +149,7 @@ class RayExecutor:
         try:
             import ray
         except ImportError:
-            raise ValueError("--ray needs Ray: pip install 'conevo[ray]'") from None
+            raise InputError("--ray needs Ray: pip install 'conevo[ray]'") from None
         self.ray = ray
         self.address = address
         self.retries = retries
@@ -182,11 +184,11 @@ class RayExecutor:
         try:
             return self.ray.get(ref)
         except exceptions.RayTaskError as exc:
-            if isinstance(exc.cause, (ValueError, OSError)):
+            if isinstance(exc.cause, (InputError, OSError)):
                 raise exc.cause from None
             raise
         except exceptions.RayError as exc:
-            raise ValueError(f"a run was lost on Ray {self.retries + 1} times "
+            raise InputError(f"a run was lost on Ray {self.retries + 1} times "
                              f"({type(exc).__name__}: its worker or node died); the finished "
                              "runs are kept: run again with --resume") from None
 
@@ -206,7 +208,7 @@ def _start_reaper() -> subprocess.Popen:
 def make_executor(workers: int | None = None, ray: str | None = None):
     """The executor for the CLI's ``--workers K`` / ``--ray local|ADDRESS`` (default: serial)."""
     if workers is not None and ray is not None:
-        raise ValueError("choose either --workers or --ray, not both")
+        raise InputError("choose either --workers or --ray, not both")
     if ray is not None:
         return RayExecutor(ray)
     if workers is not None and workers != 1:

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from conevo.networks import DenseNets, GraphNets, load_nets
+from conevo.validation import InputError
 
 #: Stream number of the re-evaluation lifetimes (0-3 are the strategy, the scenes, the final
 #: evaluation and the homogeneous control: ``conevo.experiments.run``).
@@ -67,7 +68,7 @@ class Reevaluated:
     def team(self) -> tuple[DenseNets | GraphNets, np.ndarray]:
         """Networks and the row of each robot of the fittest team."""
         if self.nets is None:
-            raise ValueError("no team has been re-evaluated yet")
+            raise InputError("no team has been re-evaluated yet")
         return self.nets, self.rows
 
     def summary(self) -> dict[str, Any]:

@@ -23,6 +23,7 @@ from collections.abc import Iterable
 from pathlib import Path
 
 from conevo.storage import is_temporary
+from conevo.validation import InputError
 
 #: The lock file of a claimed folder.
 LOCK = ".lock"
@@ -49,19 +50,19 @@ class FolderLock:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
             os.close(fd)
-            raise ValueError(f"{self.path} is not a plain file of its own (a hard link, or a "
+            raise InputError(f"{self.path} is not a plain file of its own (a hard link, or a "
                              "device): remove it") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             holder = os.pread(fd, 32, 0).decode(errors="replace").strip()
             os.close(fd)
-            raise ValueError(f"{self.path.parent} is in use by another conevo process"
+            raise InputError(f"{self.path.parent} is in use by another conevo process"
                              f"{f' (pid {holder})' if holder else ''}: wait for it to end, "
                              "or choose another --out") from None
         except OSError as exc:  # a file system without locks (some network mounts)
             os.close(fd)
-            raise ValueError(f"{self.path.parent}: cannot lock it ({exc.strerror})") from None
+            raise InputError(f"{self.path.parent}: cannot lock it ({exc.strerror})") from None
         try:
             refuse_links(self.path.parent, self.inside)
         except ValueError:
@@ -76,8 +77,8 @@ class FolderLock:
         self._fd = fd
         return self
 
-    def _unwritable(self, exc: OSError) -> ValueError:
-        return ValueError(f"{self.path.parent}: cannot write into it ({exc.strerror})")
+    def _unwritable(self, exc: OSError) -> InputError:
+        return InputError(f"{self.path.parent}: cannot write into it ({exc.strerror})")
 
     def __exit__(self, *exc: object) -> None:
         if self._fd is not None:
@@ -85,8 +86,8 @@ class FolderLock:
             self._fd = None
 
 
-def _linked(path: Path) -> ValueError:
-    return ValueError(f"{path} is a link (to {os.readlink(path)}): conevo writes nothing "
+def _linked(path: Path) -> InputError:
+    return InputError(f"{path} is a link (to {os.readlink(path)}): conevo writes nothing "
                       f"through a link out of {path.parent}; replace it with a folder or file "
                       "of its own")
 

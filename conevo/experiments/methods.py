@@ -27,6 +27,7 @@ import numpy as np
 from conevo.algorithms.base import Candidate, Candidates, Strategy
 from conevo.networks import DenseNets, GraphNets
 from conevo.task.outcome import Outcome
+from conevo.validation import InputError
 
 
 class Method:
@@ -100,10 +101,10 @@ class Cone2Method(Method):
         section = dict(self.cfg.algorithm)
         section.setdefault("max_populations", self.cfg.max_robots)
         if not isinstance(section["max_populations"], int):
-            raise ValueError(f"cone2.max_populations must be an integer, got "
+            raise InputError(f"cone2.max_populations must be an integer, got "
                              f"{section['max_populations']!r}")
         if section["max_populations"] > self.cfg.max_robots:
-            raise ValueError(f"cone2.max_populations ({section['max_populations']}) exceeds "
+            raise InputError(f"cone2.max_populations ({section['max_populations']}) exceeds "
                              f"run.max_robots ({self.cfg.max_robots})")
         return CONE2Config.paper(layout=self.cfg.task.network_layout(),
                                  team_trials_per_generation=self.cfg.team_trials_per_generation,
@@ -139,7 +140,7 @@ def neat_team(section: dict[str, Any]) -> str:
     """The team reading of a ``neat`` section (``ValueError`` naming the choices)."""
     team = section.get("team", NEAT_TEAMS[0])
     if team not in NEAT_TEAMS:
-        raise ValueError(f"neat.team must be one of {', '.join(NEAT_TEAMS)}, got {team!r}")
+        raise InputError(f"neat.team must be one of {', '.join(NEAT_TEAMS)}, got {team!r}")
     return team
 
 
@@ -170,10 +171,10 @@ class NeatMethod(Method):
         section = {k: v for k, v in self.cfg.algorithm.items() if k != "team"}
         section.setdefault("pop_size", self.cfg.team_trials_per_generation)
         if section["pop_size"] != self.cfg.team_trials_per_generation:
-            raise ValueError("neat.pop_size must equal run.team_trials_per_generation "
+            raise InputError("neat.pop_size must equal run.team_trials_per_generation "
                              "(one team trial per genome, decisions A10)")
         if "slope" in section:
-            raise ValueError("neat.slope is not an experiment option: task.sigmoid_slope "
+            raise InputError("neat.slope is not an experiment option: task.sigmoid_slope "
                              "sets the slope of both methods' networks")
         base = NEATConfig.paper(num_inputs=self.cfg.task.n_inputs, num_outputs=3)
         if self.cfg.task.sigmoid_slope is not None:

@@ -44,7 +44,7 @@ from conevo.task.animation import Recorder, check_gif_path, render_gif
 from conevo.task.environments import get_environment
 from conevo.task.scenario import Scenarios, draw_scenarios
 from conevo.task.trials import Trials
-from conevo.validation import check_int_option
+from conevo.validation import InputError, check_int_option
 
 LABEL_SOURCES = ("evaluation", "lifetime")
 
@@ -54,7 +54,7 @@ def replay(run_dir: str | Path, gif: str | Path, seed: int | None = None,
     """Replay the fittest team of the run in ``run_dir`` and write the animation to ``gif``."""
     run_dir = Path(run_dir)
     if labels not in LABEL_SOURCES:
-        raise ValueError(f"--labels must be one of {', '.join(LABEL_SOURCES)}, got {labels!r}")
+        raise InputError(f"--labels must be one of {', '.join(LABEL_SOURCES)}, got {labels!r}")
     if seed is not None:
         check_int_option("seed", seed, 0)
     check_int_option("frames", frames, 2)
@@ -62,14 +62,14 @@ def replay(run_dir: str | Path, gif: str | Path, seed: int | None = None,
     if not run_dir.is_dir():
         raise FileNotFoundError(f"no such run folder: {run_dir}")
     if not (run_dir / "final.json").exists():
-        raise ValueError(f"{run_dir} holds no final.json: the run has not finished")
+        raise InputError(f"{run_dir} holds no final.json: the run has not finished")
     cfg = load_config(run_dir, same_version=False)[0]
     final = finished_result(run_dir, {k: getattr(cfg, k) for k in FINAL_IDENTITY})
     if not is_sealed(final):
         sys.stderr.write(older_note(run_dir, ["final.json"]))
     for key in ("team_fitness_per_lifetime", "grips"):
         if key not in final:
-            raise ValueError(f"damaged file {run_dir / 'final.json'}: no {key!r}")
+            raise InputError(f"damaged file {run_dir / 'final.json'}: no {key!r}")
     team = load_team(run_dir / "fittest_team.npz")
     env = get_environment(cfg.env)
     if seed is None:

@@ -18,6 +18,7 @@ from typing import Any
 
 from conevo import __version__
 from conevo.storage import check_seal, load_object, save_json, sealed
+from conevo.validation import InputError
 
 #: How many differing options a refusal names before it counts the rest.
 SHOWN = 4
@@ -31,12 +32,12 @@ def read_record(folder: Path, name: str, what: str, keys: tuple[str, ...] = (),
     field counts as this version's)."""
     path = folder / name
     if not path.is_file():
-        raise ValueError(f"{folder} holds no {what} (no {name})")
+        raise InputError(f"{folder} holds no {what} (no {name})")
     record = load_object(path, keys)
     check_seal(path, record)
     version = record.get("version", __version__)
     if same_version and version != __version__:
-        raise ValueError(f"{folder} holds a {what} of conevo {version}, this is conevo "
+        raise InputError(f"{folder} holds a {what} of conevo {version}, this is conevo "
                          f"{__version__}: resume it with that version, or give another --out")
     return record
 
@@ -50,7 +51,7 @@ def write_or_check(folder: Path, name: str, what: str, resume: bool, record: dic
     path = folder / name
     if path.exists():
         if not resume:
-            raise ValueError(f"{folder} already holds a {what}: use --resume, or another --out")
+            raise InputError(f"{folder} already holds a {what}: use --resume, or another --out")
         refuse_changes(folder, what, stored_options(), options)
         return load_object(path)
     stored = sealed({**record, "version": __version__}, folder)
@@ -82,7 +83,7 @@ def refuse_changes(folder: Path, what: str, stored: Mapping[str, Any],
     shown = ", ".join(f"{k} (stored {_show(stored.get(k, missing), missing)}, "
                       f"given {_show(asked.get(k, missing), missing)})" for k in changed[:SHOWN])
     more = f" and {len(changed) - SHOWN} more" if len(changed) > SHOWN else ""
-    raise ValueError(f"{folder} holds a {what} of another configuration: {shown}{more}; "
+    raise InputError(f"{folder} holds a {what} of another configuration: {shown}{more}; "
                      "resume without the options that differ, or give another --out")
 
 

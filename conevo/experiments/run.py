@@ -65,6 +65,7 @@ from conevo.task import engine
 from conevo.task.environments import get_environment
 from conevo.task.scenario import draw_scenarios
 from conevo.task.trials import Trials
+from conevo.validation import InputError
 
 METRICS = ("generation", "best_fitness", "mean_fitness", "best_ever_fitness",
            "best_team_fitness", "mean_team_fitness", "best_cooperative_joins",
@@ -79,7 +80,7 @@ FINAL_IDENTITY = ("method", "env", "seed", "generations")
 SEALED_FILES = ("config.json", "metrics.csv", "fittest_team.npz")
 
 
-class EditedRun(ValueError):
+class EditedRun(InputError):
     """A finished run whose results or configuration changed after it finished: named, and
     never overwritten (what a resume says then: :data:`NEVER_OVERWRITTEN`)."""
 
@@ -88,7 +89,7 @@ NEVER_OVERWRITTEN = ("a finished run is never overwritten; restore the file, or 
                      "folder away to run the run again")
 
 
-class StaleMetrics(ValueError):
+class StaleMetrics(InputError):
     """A finished run whose ``metrics.csv`` changed or was lost after it finished: its
     ``final`` holds the results a redo must give again."""
 
@@ -125,13 +126,13 @@ def read_metrics(path: Path) -> list[dict[str, Any]]:
         return []
     rows = read_csv(path, METRICS)
     if rows and list(rows[0]) != list(METRICS):
-        raise ValueError(f"damaged file {path}: unexpected columns")
+        raise InputError(f"damaged file {path}: unexpected columns")
     for line, row in enumerate(rows, start=2):
         try:
             for name in METRICS:
                 float(row[name])
         except ValueError:
-            raise ValueError(f"damaged file {path}, line {line}: {name} is not a "
+            raise InputError(f"damaged file {path}, line {line}: {name} is not a "
                              "number") from None
     return rows
 
@@ -146,19 +147,19 @@ def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
     ``metrics.csv`` does."""
     path = folder / "final.json"
     if not path.exists():
-        raise ValueError(f"{path} is missing")
+        raise InputError(f"{path} is missing")
     final = load_object(path, FINAL_IDENTITY)
     wrong = [k for k in FINAL_IDENTITY if final[k] != identity[k]]
     if wrong:
-        raise ValueError(f"{path} belongs to another run ({wrong[0]} {final[wrong[0]]!r}, "
+        raise InputError(f"{path} belongs to another run ({wrong[0]} {final[wrong[0]]!r}, "
                          f"not {identity[wrong[0]]!r})")
     team = folder / "fittest_team.npz"
     if not team.exists():
-        raise ValueError(f"{team} is missing")
+        raise InputError(f"{team} is missing")
     load_team(team)
     config = folder / "config.json"
     if not config.exists():
-        raise ValueError(f"{config} is missing")
+        raise InputError(f"{config} is missing")
     try:
         check_seal(path, final, final_requirement(final, load_object(config)))
     except SealError as exc:
@@ -223,7 +224,7 @@ def load_config(folder: Path, same_version: bool = True
         cfg = RunConfig.from_dict(record["config"])
         resolve(cfg.to_profile(), cfg.method, cfg.env, cfg.seed)
     except (ValueError, TypeError) as exc:
-        raise ValueError(f"damaged file {folder / 'config.json'}: {exc}") from None
+        raise InputError(f"damaged file {folder / 'config.json'}: {exc}") from None
     return cfg, record
 
 
@@ -245,7 +246,7 @@ def run_config(folder: str | Path, resume: bool = False, method: str | None = No
                        stored.env if env is None else env,
                        stored.seed if seed is None else seed)
     if method is None or env is None:
-        raise ValueError(f"{folder} holds no run (no config.json): give --method "
+        raise InputError(f"{folder} holds no run (no config.json): give --method "
                          "and --env to start one" if resume else "give --method and --env")
     return resolve(apply_overrides(load_profile(profile or "quick"), overrides or {}),
                    method, env, 0 if seed is None else seed)
@@ -276,7 +277,7 @@ class Run:
         record = {"config": self.cfg.to_dict(), "version": __version__}
         if config_path.exists():
             if not resume:
-                raise ValueError(f"{self.folder} already holds a run: use --resume, or "
+                raise InputError(f"{self.folder} already holds a run: use --resume, or "
                                  "another --out")
             stored = load_config(self.folder)[1]
             refuse_changes(self.folder, "run", run_options(stored["config"]),
@@ -284,7 +285,7 @@ class Run:
             return stored.get("stack")
         stray = stray_files(self.folder)
         if stray:
-            raise ValueError(f"{self.folder} holds files but no config.json ({stray[0]}): "
+            raise InputError(f"{self.folder} holds files but no config.json ({stray[0]}): "
                              "give an empty or new folder")
         stack = software_stack()
         save_json(config_path, sealed({**record, "git_commit": git_commit(), "stack": stack},
@@ -312,7 +313,7 @@ class Run:
                                      "newest checkpoint whose rows it holds (from the start "
                                      "if none), to the results its final.json holds\n")
                 except EditedRun as exc:
-                    raise ValueError(f"{exc}: {NEVER_OVERWRITTEN}") from None
+                    raise InputError(f"{exc}: {NEVER_OVERWRITTEN}") from None
                 except ValueError as exc:
                     sys.stderr.write(f"conevo: {exc}; running {self.folder.name} again "
                                      "from its newest checkpoint (from the start if it has "
@@ -459,7 +460,7 @@ class Run:
             changed = [k for k in sorted(set(final) | set(without_seal(expected)))
                        if k not in CLOCK_COLUMNS and final.get(k) != expected.get(k)]
             if changed:
-                raise ValueError(f"{self.final_path}: redoing the run gave another "
+                raise InputError(f"{self.final_path}: redoing the run gave another "
                                  f"{changed[0]} than it holds, so it and fittest_team.npz are "
                                  "kept (is this another software stack?)")
         save_team(self.folder / "fittest_team.npz", nets, rows, cfg.task)

@@ -36,7 +36,7 @@ from conevo.storage import (
     without_seal,
 )
 from conevo.task.environments import ENVIRONMENTS
-from conevo.validation import check_distinct, check_int_option, did_you_mean
+from conevo.validation import InputError, check_distinct, check_int_option, did_you_mean
 
 RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
                   "co_hold_steps", "cooperative_fitness", "team_size", "populations",
@@ -82,7 +82,7 @@ def result_row(spec: RunSpec, final: dict[str, Any]) -> dict[str, Any]:
     that did not record cooperation keeps its results, with empty cooperation columns)."""
     lacking = [k for k in RESULT_COLUMNS[4:] if k not in final and k not in COOPERATION_COLUMNS]
     if lacking:
-        raise ValueError(f"damaged file {Path(spec.folder) / 'final.json'}: no {lacking[0]!r}")
+        raise InputError(f"damaged file {Path(spec.folder) / 'final.json'}: no {lacking[0]!r}")
     return {"env": spec.env, "method": spec.method, "run": spec.run, "seed": spec.seed,
             **{k: final.get(k, "") if k in COOPERATION_COLUMNS else final[k]
                for k in RESULT_COLUMNS[4:]}}
@@ -99,7 +99,7 @@ class Study:
         check_distinct("--methods", methods)
         for m in methods:
             if m not in METHODS:
-                raise ValueError(f"unknown method {m!r}{did_you_mean(m, METHODS)}: choose "
+                raise InputError(f"unknown method {m!r}{did_you_mean(m, METHODS)}: choose "
                                  f"from {', '.join(METHODS)}")
         for env in envs:
             resolve(profile, methods[0], env, 0)  # validates the profile for every cell
@@ -145,9 +145,9 @@ class Study:
             study = cls(record["profile"], envs, methods,
                         len(cells) // max(1, len(envs) * len(methods)), record["seed"], out)
         except (KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"damaged file {out / 'study.json'}: {exc}") from None
+            raise InputError(f"damaged file {out / 'study.json'}: {exc}") from None
         if study._record() != {k: v for k, v in without_seal(record).items() if k != "version"}:
-            raise ValueError(f"damaged file {out / 'study.json'}: its runs are not the grid "
+            raise InputError(f"damaged file {out / 'study.json'}: its runs are not the grid "
                              "of its environments, methods and seed")
         return study
 
@@ -185,7 +185,7 @@ class Study:
             try:
                 final = finished_result(Path(s.folder), identity)
             except EditedRun as exc:
-                raise ValueError(f"{exc}: {NEVER_OVERWRITTEN}") from None
+                raise InputError(f"{exc}: {NEVER_OVERWRITTEN}") from None
             except ValueError:
                 continue  # the run says why when it runs again
             rows[s.key] = result_row(s, final)

@@ -28,7 +28,7 @@ from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.study import Study, grid, grid_options
 from conevo.storage import output_folder, output_path, parse_toml, read_text
 from conevo.task.params import MODELS, TaskParams
-from conevo.validation import check_distinct, did_you_mean
+from conevo.validation import InputError, check_distinct, did_you_mean
 
 #: Each option of the readings issue, at the value the sweep turns it on with.
 OPTIONS: dict[str, Any] = {
@@ -87,7 +87,7 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
         data = parse_toml(text, f"readings file {path}")
         lone = [name for name, options in data.items() if not isinstance(options, dict)]
         if lone:
-            raise ValueError(f"readings file {path}: {lone[0]} must be a table "
+            raise InputError(f"readings file {path}: {lone[0]} must be a table "
                              f"([{lone[0]}]) of task options")
         readings = {name: concrete_model(dict(options)) for name, options in data.items()}
     elif spec == "standard":
@@ -99,25 +99,25 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
         readings = {}
         for name in names:
             if name not in known:
-                raise ValueError(f"unknown reading {name!r}"
+                raise InputError(f"unknown reading {name!r}"
                                  f"{did_you_mean(name, ['standard', *known])}: give a .toml "
                                  f"file, 'standard', or names from {', '.join(sorted(known))}")
             readings[name] = known[name]
     if not readings:
-        raise ValueError("no readings given")
+        raise InputError("no readings given")
     for name, options in readings.items():
         if not _NAME.match(name):
-            raise ValueError(f"reading name {name!r}: use letters, digits and _ only")
+            raise InputError(f"reading name {name!r}: use letters, digits and _ only")
         opts = task_options(options)
         TaskParams.from_model(opts.pop("model", "literal"), **opts)
         methods = options.get(METHODS_KEY, list(METHODS))
         if not isinstance(methods, list) or not methods or set(methods) - set(METHODS):
-            raise ValueError(f"reading {name}: methods must be a list of "
+            raise InputError(f"reading {name}: methods must be a list of "
                              f"{', '.join(METHODS)}, got {methods!r}")
         check_distinct(f"reading {name}: methods", methods)
         for section in SECTION_TABLES:
             if not isinstance(options.get(section, {}), dict):
-                raise ValueError(f"reading {name}: {section} must be a table of "
+                raise InputError(f"reading {name}: {section} must be a table of "
                                  f"{section} options ([{name}.{section}])")
     return readings
 
@@ -135,7 +135,7 @@ def _ordered(stored: Any) -> dict[str, dict[str, Any]]:
     if not isinstance(stored, list) or not all(
             isinstance(p, list) and len(p) == 2 and isinstance(p[0], str)
             and isinstance(p[1], dict) for p in stored):
-        raise ValueError("readings must be [name, options] pairs")
+        raise InputError("readings must be [name, options] pairs")
     return dict(stored)
 
 
@@ -156,7 +156,7 @@ class Sweep:
                 reading_profile[section].update(options.get(section, {}))
             chosen = [m for m in methods if m in options.get(METHODS_KEY, methods)]
             if not chosen:
-                raise ValueError(f"reading {name} runs none of the methods {methods}")
+                raise InputError(f"reading {name} runs none of the methods {methods}")
             self.studies[name] = Study(reading_profile, envs, chosen, runs, seed,
                                        self.out / "readings" / name)
 
@@ -196,7 +196,7 @@ class Sweep:
             record["readings"] = _ordered(record["readings"])
             return cls(*(record[k] for k in RECORD_KEYS), out)
         except (KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"damaged file {out / 'sweep.json'}: {exc}") from None
+            raise InputError(f"damaged file {out / 'sweep.json'}: {exc}") from None
 
     def _record(self) -> dict[str, Any]:
         # the readings as [name, options] pairs: a JSON object's keys are written sorted, and

@@ -24,6 +24,7 @@ from conevo.networks import DenseNets, GraphNets, load_nets
 from conevo.storage import load_npz, parse_json, save_npz
 from conevo.task.params import MAX_HIDDEN_NEURONS, TaskParams
 from conevo.task.sizes import memory_limit
+from conevo.validation import InputError
 
 #: Most robots, and networks, a team file may hold: a run's largest team (``run.max_robots``).
 MAX_ROBOTS = RUN_KEYS["max_robots"][1]
@@ -40,11 +41,11 @@ class TeamFile:
     def rows_for(self, robots: int) -> np.ndarray:
         """Network rows of ``robots`` robots: a one-network team is cloned, else truncated."""
         if robots < 1:
-            raise ValueError("a team needs at least one robot")
+            raise InputError("a team needs at least one robot")
         if self.rows.size == 1:
             return np.repeat(self.rows, robots)
         if robots > self.rows.size:
-            raise ValueError(f"the team file holds {self.rows.size} robots, asked for {robots}")
+            raise InputError(f"the team file holds {self.rows.size} robots, asked for {robots}")
         return self.rows[:robots]
 
 
@@ -67,15 +68,15 @@ def load_team(path: str | Path) -> TeamFile:
         rows = arrays["team"]
         params = TaskParams.from_dict(parse_json(str(arrays["task_options"]), "task_options"))
     except KeyError as exc:
-        raise ValueError(f"{path} is not a team file (missing {exc})") from None
+        raise InputError(f"{path} is not a team file (missing {exc})") from None
     except (ValueError, TypeError) as exc:
-        raise ValueError(f"{path} is not a usable team file: {exc}") from None
+        raise InputError(f"{path} is not a usable team file: {exc}") from None
     if rows.ndim != 1 or rows.size == 0 or rows.dtype.kind not in "iu" or rows.min() < 0 \
             or rows.max() >= nets.size:
-        raise ValueError(f"{path}: team rows do not fit its networks")
+        raise InputError(f"{path}: team rows do not fit its networks")
     oversize = _oversize(nets, rows.size, params)
     if oversize:
-        raise ValueError(f"{path}: {oversize}")
+        raise InputError(f"{path}: {oversize}")
     return TeamFile(nets, rows.astype(np.int64), params)
 
 

@@ -19,7 +19,7 @@ from conevo.experiments.run import Run, stream
 from conevo.task import engine
 from conevo.task.scenario import draw_scenarios
 from conevo.task.trials import Trials
-from conevo.validation import check_int_option
+from conevo.validation import InputError, check_int_option
 
 
 def generation_speed(method: str, env: int = 3, profile: str = "paper", seed: int = 0,
@@ -89,14 +89,14 @@ def fixture_speed(folder: str | Path, repeats: int = 1) -> dict[str, Any]:
     check_int_option("repeats", repeats, 1)
     folder = Path(folder)
     if not folder.is_dir():
-        raise ValueError(f"no such fixture folder: {folder}")
+        raise InputError(f"no such fixture folder: {folder}")
     cfg = load_config(folder, same_version=False)[0]
     path = folder / FIXTURE_CHECKPOINT
     if not path.exists():
-        raise ValueError(f"{folder} is not a fixture: it holds no {FIXTURE_CHECKPOINT}")
+        raise InputError(f"{folder} is not a fixture: it holds no {FIXTURE_CHECKPOINT}")
     state = load_state(path)
     if state.get("run") != cfg.fingerprint() or not isinstance(state.get("generation"), int):
-        raise ValueError(f"{path} does not belong to the run of {folder / 'config.json'}")
+        raise InputError(f"{path} does not belong to the run of {folder / 'config.json'}")
     engine.warm_up()
     best: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp:

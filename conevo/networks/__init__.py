@@ -15,6 +15,7 @@ from conevo.networks.graph import (
     graph_forward,
     graph_forward_row,
 )
+from conevo.validation import InputError
 
 __all__ = [
     "DenseLayout", "DenseNet", "DenseNets", "GraphNet", "GraphNets", "GraphSpec",
@@ -30,4 +31,4 @@ def load_nets(arrays: dict) -> DenseNets | GraphNets:
         return DenseNets.from_arrays(arrays)
     if kind == "graph":
         return GraphNets.from_arrays(arrays)
-    raise ValueError(f"unknown network kind {kind!r} (expected 'dense' or 'graph')")
+    raise InputError(f"unknown network kind {kind!r} (expected 'dense' or 'graph')")

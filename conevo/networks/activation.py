@@ -21,6 +21,8 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
+from conevo.validation import InputError
+
 #: Pre-activations are clamped to this magnitude; the logistic is 1 - 2e-22 there.
 CLAMP = 50.0
 _INV_LN2 = 1.4426950408889634
@@ -70,5 +72,5 @@ def check_slope(slope: float, what: str) -> float:
     """``slope`` if it is a finite positive number, else a ``ValueError`` naming ``what``
     (at zero, below or at infinity every unit becomes a constant or a step)."""
     if not (math.isfinite(slope) and slope > 0):
-        raise ValueError(f"{what} must be a positive number, got {slope!r}")
+        raise InputError(f"{what} must be a positive number, got {slope!r}")
     return slope

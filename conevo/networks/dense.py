@@ -23,6 +23,7 @@ import numpy as np
 
 from conevo.networks.activation import check_slope, sigmoid, sigmoid_ufunc
 from conevo.networks.stored import check_finite, stored_array, stored_scalar
+from conevo.validation import InputError
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,7 @@ class DenseLayout:
         for name in ("n_inputs", "n_hidden", "n_outputs"):
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or value < 1:
-                raise ValueError(f"DenseLayout.{name} must be a positive integer, got {value!r}")
+                raise InputError(f"DenseLayout.{name} must be a positive integer, got {value!r}")
         check_slope(self.slope, "DenseLayout.slope")
 
     @property
@@ -62,7 +63,7 @@ class DenseLayout:
         """
         neurons = np.asarray(neurons, dtype=np.float64)
         if neurons.ndim < 2 or neurons.shape[-2:] != (self.n_hidden, self.neuron_genes):
-            raise ValueError(
+            raise InputError(
                 f"neuron genotypes must end in shape ({self.n_hidden}, {self.neuron_genes}), "
                 f"got {neurons.shape}"
             )
@@ -163,7 +164,7 @@ class DenseNets:
         if (nets.w_ctx.shape[0], nets.w_ctx.shape[2]) != (n, h) or nets.b_hid.shape != (n, h) \
                 or nets.w_out.shape[:2] != (n, h) or nets.b_out.shape != (n, o) \
                 or nets.w_ctx.shape[1] not in (0, h):
-            raise ValueError("dense network arrays have inconsistent shapes")
+            raise InputError("dense network arrays have inconsistent shapes")
         check_slope(nets.slope, "dense network slope")
         return nets
 
@@ -173,7 +174,7 @@ class DenseNet:
 
     def __init__(self, nets: DenseNets) -> None:
         if nets.size != 1:
-            raise ValueError("DenseNet wraps a batch of exactly one network")
+            raise InputError("DenseNet wraps a batch of exactly one network")
         self.nets = nets
         self.hidden = np.zeros(nets.n_hidden)
         self.reset()
@@ -186,7 +187,7 @@ class DenseNet:
         """One step: inputs ``[I]`` to outputs ``[O]``."""
         x = np.ascontiguousarray(x, dtype=np.float64)
         if x.shape != (self.nets.n_inputs,):
-            raise ValueError(f"expected {self.nets.n_inputs} inputs, got shape {x.shape}")
+            raise InputError(f"expected {self.nets.n_inputs} inputs, got shape {x.shape}")
         out = np.empty(self.nets.n_outputs)
         n = self.nets
         dense_forward(n.w_in[0], n.w_ctx[0], n.b_hid[0], n.w_out[0], n.b_out[0], n.slope,

@@ -26,6 +26,7 @@ import numpy as np
 
 from conevo.networks.activation import check_slope, sigmoid
 from conevo.networks.stored import check_finite, stored_array, stored_scalar
+from conevo.validation import InputError
 
 
 @dataclass(frozen=True)
@@ -38,13 +39,13 @@ class GraphSpec:
 
     def __post_init__(self) -> None:
         if self.n_inputs < 1 or self.n_outputs < 1:
-            raise ValueError("GraphSpec needs at least one input and one output")
+            raise InputError("GraphSpec needs at least one input and one output")
         first_compute = self.n_inputs + 1
         for src, dst, w in self.links:
             if src < 0 or dst < first_compute:
-                raise ValueError(f"link {src}->{dst}: targets must be outputs or hidden nodes")
+                raise InputError(f"link {src}->{dst}: targets must be outputs or hidden nodes")
             if not np.isfinite(w):
-                raise ValueError(f"link {src}->{dst} has a non-finite weight {w!r}")
+                raise InputError(f"link {src}->{dst} has a non-finite weight {w!r}")
 
     @property
     def hidden_ids(self) -> list[int]:
@@ -118,10 +119,10 @@ class GraphNets:
     def from_specs(cls, specs: list[GraphSpec], slope: float = 4.9) -> GraphNets:
         """Pack graphs that share the same input pool and outputs."""
         if not specs:
-            raise ValueError("from_specs needs at least one graph")
+            raise InputError("from_specs needs at least one graph")
         p, o = specs[0].n_inputs, specs[0].n_outputs
         if any(s.n_inputs != p or s.n_outputs != o for s in specs):
-            raise ValueError("all graphs of a batch must share n_inputs and n_outputs")
+            raise InputError("all graphs of a batch must share n_inputs and n_outputs")
         packed = []
         for spec in specs:
             hidden = spec.hidden_ids
@@ -161,7 +162,7 @@ class GraphNets:
         first = batches[0]
         if any((b.n_inputs, b.n_outputs, b.slope) != (first.n_inputs, first.n_outputs,
                                                        first.slope) for b in batches):
-            raise ValueError("graphs of one batch must share inputs, outputs and slope")
+            raise InputError("graphs of one batch must share inputs, outputs and slope")
         c_max = max(b.order.shape[1] for b in batches)
         l_max = max(b.in_src.shape[1] for b in batches)
 
@@ -227,7 +228,7 @@ class GraphNets:
         if not (p >= 1 and o >= 1
                 and n_compute.shape[0] == in_start.shape[0] == in_src.shape[0] == graphs
                 and in_start.shape[1] == slots + 1 and in_src.shape == in_w.shape):
-            raise ValueError("graph network arrays have inconsistent shapes")
+            raise InputError("graph network arrays have inconsistent shapes")
         computed = np.arange(slots)[None, :] < n_compute[:, None]
         if not (p + 1 + o <= n_slots < 2**31
                 and (n_compute >= 0).all() and (n_compute <= slots).all()
@@ -236,7 +237,7 @@ class GraphNets:
                 and (in_src >= 0).all() and (in_src < n_slots).all()
                 and (in_start >= 0).all() and (in_start <= in_src.shape[1]).all()
                 and (np.diff(in_start, axis=1) >= 0).all()):
-            raise ValueError("graph network arrays have indices outside their arrays")
+            raise InputError("graph network arrays have indices outside their arrays")
         nets = cls(int(p), int(o), *(np.ascontiguousarray(a, np.int32)
                                      for a in (order, n_compute, in_start, in_src)),
                    np.ascontiguousarray(in_w, np.float64), int(n_slots),
@@ -250,7 +251,7 @@ class GraphNet:
 
     def __init__(self, nets: GraphNets) -> None:
         if nets.size != 1:
-            raise ValueError("GraphNet wraps a batch of exactly one network")
+            raise InputError("GraphNet wraps a batch of exactly one network")
         self.nets = nets
         self.act = np.zeros((1, nets.n_slots))
 
@@ -263,7 +264,7 @@ class GraphNet:
         x = np.asarray(x, dtype=np.float64)
         n = self.nets
         if x.shape != (n.n_inputs,):
-            raise ValueError(f"expected {n.n_inputs} inputs, got shape {x.shape}")
+            raise InputError(f"expected {n.n_inputs} inputs, got shape {x.shape}")
         self.act[0, : n.n_inputs] = x
         self.act[0, n.n_inputs] = 1.0
         graph_forward_row(n.order, n.n_compute, n.in_start, n.in_src, n.in_w, n.slope, 0,

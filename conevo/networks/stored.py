@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from conevo.validation import InputError
+
 
 def stored_array(d: dict[str, np.ndarray], name: str, ndim: int, kinds: str,
                  what: str) -> np.ndarray:
@@ -13,7 +15,7 @@ def stored_array(d: dict[str, np.ndarray], name: str, ndim: int, kinds: str,
     a = np.asarray(d[name])
     if a.ndim != ndim or a.dtype.kind not in kinds:
         kind = "integers" if kinds == "iu" else "numbers"
-        raise ValueError(f"{what} array {name} must hold {kind} in {ndim} dimensions, got "
+        raise InputError(f"{what} array {name} must hold {kind} in {ndim} dimensions, got "
                          f"{a.dtype} in {a.ndim}")
     return a
 
@@ -28,4 +30,4 @@ def check_finite(arrays: dict[str, np.ndarray], what: str) -> None:
     the task's argmax would quietly pick an arbitrary action)."""
     for name, a in arrays.items():
         if not np.isfinite(a).all():
-            raise ValueError(f"{what} array {name} holds NaN or infinite weights")
+            raise InputError(f"{what} array {name} holds NaN or infinite weights")

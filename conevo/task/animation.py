@@ -34,6 +34,7 @@ import numpy as np
 from conevo.storage import atomic_write
 from conevo.task.environments import Environment
 from conevo.task.params import TaskParams
+from conevo.validation import InputError
 
 STRUCTURE_EDGE = "#444444"  # the border of a joined block (structure_visible)
 TYPE_COLORS = {0: "#e4572e", 1: "#2e86ab", 2: "#f3a712"}  # A, B, C
@@ -151,9 +152,9 @@ def check_gif_path(path: str | Path) -> Path:
     else a ``ValueError`` naming it; called before a simulation, not after."""
     path = Path(path)
     if path.is_dir():
-        raise ValueError(f"--gif {path} is a folder: name a .gif file")
+        raise InputError(f"--gif {path} is a folder: name a .gif file")
     if path.suffix.lower() != ".gif":
-        raise ValueError(f"--gif {path}: the animation's name must end in .gif")
+        raise InputError(f"--gif {path}: the animation's name must end in .gif")
     return path
 
 
@@ -163,7 +164,7 @@ def render_gif(rec: Recorder, path: str | Path, robot_labels: list[str] | None =
     from PIL import Image
 
     if len(rec) == 0:
-        raise ValueError("nothing was recorded")
+        raise InputError("nothing was recorded")
     path = check_gif_path(path)
     painter = ArenaPainter(rec.params, rec.env, robot_labels)
     steps = np.unique(np.linspace(0, len(rec) - 1, min(frames, len(rec))).astype(int))

@@ -70,6 +70,7 @@ from conevo.task.outcome import Outcome, empty_outcome
 from conevo.task.params import TaskParams
 from conevo.task.rules import rule_tables
 from conevo.task.trials import Trials
+from conevo.validation import InputError
 
 Task = namedtuple("Task", [
     "iterations", "range2", "d_min2", "reach2", "robot_r", "block_r", "d_max", "zone_x",
@@ -767,7 +768,7 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
               out.robot_cooperative_joins, out.evaluations, out.steps)
     if isinstance(nets, DenseNets):
         if nets.has_context:
-            raise ValueError("the task runs dense networks without a context layer")
+            raise InputError("the task runs dense networks without a context layer")
         batch = DenseBatch(nets.w_in, nets.b_hid, nets.w_out, nets.b_out, float(nets.slope))
         # every member's hidden units in one row, their outputs in another
         work = (2, lanes_for(trials.slots) * max(nets.n_hidden, nets.n_outputs))

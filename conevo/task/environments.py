@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from conevo.validation import InputError
+
 BLOCK_TYPES = "ABC"
 #: Reward of a connected block of type A, B, C (Table III).
 REWARDS = (2.0, 5.0, 10.0)
@@ -25,7 +27,7 @@ def robots_required(a: str, b: str) -> int:
     pair = frozenset((a, b))
     table = {frozenset("AB"): 1, frozenset("BC"): 2, frozenset("B"): 3}
     if pair not in table:
-        raise ValueError(f"blocks of types {a} and {b} cannot be joined (Table II)")
+        raise InputError(f"blocks of types {a} and {b} cannot be joined (Table II)")
     return table[pair]
 
 
@@ -39,11 +41,11 @@ class Environment:
 
     def __post_init__(self) -> None:
         if not self.schema or set(self.schema) - set(BLOCK_TYPES):
-            raise ValueError(f"schema must be a non-empty string over A, B, C: {self.schema!r}")
+            raise InputError(f"schema must be a non-empty string over A, B, C: {self.schema!r}")
         for a, b in zip(self.schema, self.schema[1:]):
             robots_required(a, b)
         if any(self.schema.count(t) > n for t, n in zip(BLOCK_TYPES, self.blocks)):
-            raise ValueError(f"schema {self.schema} needs more blocks than {self.blocks}")
+            raise InputError(f"schema {self.schema} needs more blocks than {self.blocks}")
 
     @property
     def n_blocks(self) -> int:
@@ -103,5 +105,5 @@ def get_environment(env_id: int) -> Environment:
     """Environment ``env_id`` of Table I (1-10)."""
     if isinstance(env_id, bool) or not isinstance(env_id, (int, np.integer)) \
             or env_id not in ENVIRONMENTS:
-        raise ValueError(f"unknown environment {env_id!r}: choose 1-10 (Table I)")
+        raise InputError(f"unknown environment {env_id!r}: choose 1-10 (Table I)")
     return ENVIRONMENTS[int(env_id)]

@@ -12,6 +12,7 @@ from __future__ import annotations
 from conevo.task.environments import Environment
 from conevo.task.params import TaskParams
 from conevo.task.trials import Trials
+from conevo.validation import InputError
 
 N, S, E, W = 0, 1, 2, 3
 DEMAND = 12
@@ -25,5 +26,5 @@ def check_batch(params: TaskParams, env: Environment, nets, trials: Trials) -> N
     """Raise ``ValueError`` when the networks or trials do not fit the task."""
     trials.check(env, nets.size)
     if nets.n_inputs != params.n_inputs or nets.n_outputs != 3:
-        raise ValueError(f"controllers need {params.n_inputs} inputs and 3 outputs for these "
+        raise InputError(f"controllers need {params.n_inputs} inputs and 3 outputs for these "
                          f"task options, got {nets.n_inputs} and {nets.n_outputs}")

@@ -13,6 +13,7 @@ from typing import Any
 
 from conevo.overrides import split_sections
 from conevo.task.params import TaskParams
+from conevo.validation import InputError
 
 #: The keys of a ``task`` section: every option of :class:`TaskParams`, ``model`` included.
 TASK_KEYS = frozenset(f.name for f in dataclasses.fields(TaskParams))
@@ -24,7 +25,7 @@ def task_params(overrides: Mapping[str, Any], model: str | None = None,
     an override, not both) or, without one, of ``base`` (default: the literal reading)."""
     options = split_sections(overrides, {"task": TASK_KEYS})["task"]
     if "model" in options and model is not None and options["model"] != model:
-        raise ValueError(f"two model readings, {model!r} and task.model={options['model']!r}: "
+        raise InputError(f"two model readings, {model!r} and task.model={options['model']!r}: "
                          "give one")
     model = options.pop("model", model)
     if model is not None:

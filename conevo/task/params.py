@@ -19,6 +19,7 @@ from typing import Any
 from conevo.networks import DenseLayout
 from conevo.validation import (
     BOUNDED,
+    InputError,
     check_bool,
     did_you_mean,
     is_bounded,
@@ -108,33 +109,33 @@ class TaskParams:
                     "zone_diameter", "min_observation_distance", "sigmoid_slope")
         for name in positive:
             if getattr(self, name) is not None and not getattr(self, name) > 0:
-                raise ValueError(f"task.{name} must be > 0, got {getattr(self, name)!r}")
+                raise InputError(f"task.{name} must be > 0, got {getattr(self, name)!r}")
         for name in ("grip_range", "motor_noise", "delivery_credit"):
             if getattr(self, name) < 0:
-                raise ValueError(f"task.{name} must be >= 0, got {getattr(self, name)!r}")
+                raise InputError(f"task.{name} must be >= 0, got {getattr(self, name)!r}")
         if self.arena_size != 1.0:
-            raise ValueError("task.arena_size: only the 1 x 1 arena is supported")
+            raise InputError("task.arena_size: only the 1 x 1 arena is supported")
         if not 0 <= self.time_decay <= 1:
-            raise ValueError(f"task.time_decay must be in [0, 1], got {self.time_decay}")
+            raise InputError(f"task.time_decay must be in [0, 1], got {self.time_decay}")
         for name, high in (("iterations", MAX_ITERATIONS),
                            ("hidden_neurons", MAX_HIDDEN_NEURONS)):
             if not 1 <= getattr(self, name) <= high:
-                raise ValueError(f"task.{name} must be in 1..{high:,}, "
+                raise InputError(f"task.{name} must be in 1..{high:,}, "
                                  f"got {getattr(self, name)!r}")
         if any(r <= 0 for r in self.rewards):
-            raise ValueError(f"task.rewards must be positive, got {self.rewards}")
+            raise InputError(f"task.rewards must be positive, got {self.rewards}")
         for name, allowed in CHOICES.items():
             if getattr(self, name) not in allowed:
-                raise ValueError(
+                raise InputError(
                     f"task.{name} must be one of {', '.join(allowed)}, "
                     f"got {getattr(self, name)!r}"
                 )
         x, y = self.zone_center
         r = self.zone_diameter / 2
         if not (r <= x <= 1 - r and r <= y <= 1 - r):
-            raise ValueError(f"task.zone_center {self.zone_center} puts the zone outside")
+            raise InputError(f"task.zone_center {self.zone_center} puts the zone outside")
         if self.wall_sensing and self.walls == "torus":
-            raise ValueError("task.wall_sensing needs walls = clamp (a torus has none)")
+            raise InputError("task.wall_sensing needs walls = clamp (a torus has none)")
 
     # ------------------------------------------------------------------ derived values
     @property
@@ -184,7 +185,7 @@ class TaskParams:
         them, is taken for a tuple)."""
         unknown = sorted(set(options) - {f.name for f in dataclasses.fields(self)})
         if unknown:
-            raise ValueError(f"unknown task option {unknown[0]!r}")
+            raise InputError(f"unknown task option {unknown[0]!r}")
         return dataclasses.replace(self, **{k: tuple(v) if isinstance(v, list) else v
                                             for k, v in options.items()})
 
@@ -203,7 +204,7 @@ class TaskParams:
     def from_dict(cls, d: dict[str, Any]) -> TaskParams:
         """Inverse of :meth:`to_dict`."""
         if not isinstance(d, dict):
-            raise ValueError(f"task options must be a mapping of names to values, got {d!r:.60}")
+            raise InputError(f"task options must be a mapping of names to values, got {d!r:.60}")
         return cls().replace(**d)
 
 
@@ -263,5 +264,5 @@ def model_name(name: Any) -> str:
         return PREFERRED_MODEL
     if not isinstance(name, str) or name not in MODELS:
         hint = did_you_mean(name, [*MODELS, PREFERRED]) if isinstance(name, str) else ""
-        raise ValueError(f"unknown model {name!r}{hint}: choose one of {model_names()}")
+        raise InputError(f"unknown model {name!r}{hint}: choose one of {model_names()}")
     return name

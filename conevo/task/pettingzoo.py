@@ -33,6 +33,7 @@ from conevo.task.environments import get_environment
 from conevo.task.params import TaskParams, model_names
 from conevo.task.reference import World
 from conevo.task.scenario import draw_scenarios
+from conevo.validation import InputError
 
 #: The keyword options of :func:`parallel_env`, :func:`env` and :func:`raw_env`.
 OPTIONS = ("env_id", "n_robots", "model", "max_cycles", "render_mode")
@@ -58,23 +59,23 @@ class CollectiveConstructionEnv(ParallelEnv):
         self.environment = get_environment(env_id)
         if isinstance(n_robots, bool) or not isinstance(n_robots, (int, np.integer)) \
                 or n_robots < 1:
-            raise ValueError(f"n_robots must be an integer >= 1, got {n_robots!r}")
+            raise InputError(f"n_robots must be an integer >= 1, got {n_robots!r}")
         if isinstance(model, TaskParams):
             self.params = model
         elif isinstance(model, str):
             self.params = TaskParams.from_model(model)
         else:
-            raise ValueError(f"model must be a model name ({model_names()}) or a "
+            raise InputError(f"model must be a model name ({model_names()}) or a "
                              f"TaskParams, got {model!r}")
         lifetime = self.params.iterations
         if max_cycles is None:
             max_cycles = lifetime
         if isinstance(max_cycles, bool) or not isinstance(max_cycles, (int, np.integer)) \
                 or not 1 <= max_cycles <= lifetime:
-            raise ValueError(f"max_cycles must be an integer in 1..{lifetime} (the task's "
+            raise InputError(f"max_cycles must be an integer in 1..{lifetime} (the task's "
                              f"lifetime), got {max_cycles!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of "
+            raise InputError(f"render_mode must be one of "
                              f"{', '.join(self.metadata['render_modes'])} or None, "
                              f"got {render_mode!r}")
         self.max_cycles = int(max_cycles)
@@ -131,7 +132,7 @@ class CollectiveConstructionEnv(ParallelEnv):
         built so far, ``schema[lo:hi]``, as ``lo`` and ``hi`` over the schema's length; and the
         share of the lifetime gone, ``t / iterations``."""
         if self.world is None:
-            raise ValueError("there is no state before reset()")
+            raise InputError("there is no state before reset()")
         w = self.world
         n_types = len(w.p.rewards)
         held = np.zeros((w.R, n_types))
@@ -151,9 +152,9 @@ class CollectiveConstructionEnv(ParallelEnv):
         that were live.
         """
         if not self.agents:
-            raise ValueError("the episode is over (or never began): call reset() first")
+            raise InputError("the episode is over (or never began): call reset() first")
         if not isinstance(actions, Mapping):
-            raise ValueError(f"actions must be a dict of agent name -> action, got "
+            raise InputError(f"actions must be a dict of agent name -> action, got "
                              f"{type(actions).__name__} {actions!r:.60}")
         w = self.world
         n = len(self.possible_agents)
@@ -201,7 +202,7 @@ class CollectiveConstructionEnv(ParallelEnv):
 
     def _frame(self) -> np.ndarray:
         if self.world is None:
-            raise ValueError("nothing to draw before reset()")
+            raise InputError("nothing to draw before reset()")
         if self._painter is None:
             self._painter = ArenaPainter(self.params, self.environment)
         return self._painter.frame(ArenaState.of(self.world), f"env {self.environment.id}")
@@ -221,7 +222,7 @@ class CollectiveConstructionEnv(ParallelEnv):
 
     def _agent_index(self, agent: Any) -> int:
         if agent not in self._index:
-            raise ValueError(f"unknown agent {agent!r}: the agents are robot_0.."
+            raise InputError(f"unknown agent {agent!r}: the agents are robot_0.."
                              f"robot_{len(self.possible_agents) - 1}")
         return self._index[agent]
 
@@ -234,7 +235,7 @@ class CollectiveConstructionEnv(ParallelEnv):
             out = None
         if out is None or out.dtype.kind not in "iuf" or out.shape != (3,) \
                 or not np.isfinite(out).all():
-            raise ValueError(f"the action of {agent} must be 3 finite numbers, got "
+            raise InputError(f"the action of {agent} must be 3 finite numbers, got "
                              f"{action!r:.60}")
         return np.clip(out.astype(np.float64), 0.0, 1.0)
 
@@ -257,7 +258,7 @@ def parallel_env(**options: Any) -> CollectiveConstructionEnv:
     """The task as a PettingZoo ``ParallelEnv`` (options: ``OPTIONS``)."""
     unknown = sorted(set(options) - set(OPTIONS))
     if unknown:
-        raise ValueError(f"unknown option {unknown[0]!r}: choose from {', '.join(OPTIONS)}")
+        raise InputError(f"unknown option {unknown[0]!r}: choose from {', '.join(OPTIONS)}")
     return CollectiveConstructionEnv(**options)
 
 

@@ -26,6 +26,7 @@ from conevo.task.outcome import Outcome, empty_outcome
 from conevo.task.params import TaskParams
 from conevo.task.rules import rule_tables
 from conevo.task.trials import Trials
+from conevo.validation import InputError
 
 
 def quadrant(dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
@@ -385,7 +386,7 @@ class NetworkPolicy:
         self.evaluations = np.zeros(self.team.shape[0], np.int64)
         if isinstance(self.nets, DenseNets):
             if self.nets.has_context:
-                raise ValueError("the task runs dense networks without a context layer")
+                raise InputError("the task runs dense networks without a context layer")
             self.gathered = self.nets.take(rows)
             self.hidden = np.zeros((rows.size, self.nets.n_hidden))
         else:  # nodes no output depends on are left out: they cannot change an action

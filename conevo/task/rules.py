@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from conevo.task.environments import REWARDS, Environment
+from conevo.validation import InputError
 
 
 @dataclass(frozen=True)
@@ -86,7 +87,7 @@ def _join(schema: list[int], robots: np.ndarray, lo: int, hi: int, t: int, mode:
 def rule_tables(env: Environment, build_mode: str) -> RuleTables:
     """The demand and join tables of ``env`` under ``build_mode``."""
     if build_mode not in ("sequential", "two_ended"):
-        raise ValueError(f"unknown build_mode {build_mode!r}")
+        raise InputError(f"unknown build_mode {build_mode!r}")
     schema = env.schema_types().tolist()
     robots = env.join_robots()
     n = len(schema)

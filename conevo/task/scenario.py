@@ -21,6 +21,7 @@ import numpy as np
 
 from conevo.task.environments import Environment
 from conevo.task.params import TaskParams
+from conevo.validation import InputError
 
 _MAX_TRIES = 100_000
 #: Largest share of the arena outside the zone that a scene's discs may cover.
@@ -57,7 +58,7 @@ def draw_scenarios(params: TaskParams, env: Environment, n_robots: int, lifetime
                    rng: np.random.Generator) -> Scenarios:
     """Random starting scenes for ``lifetimes`` lifetimes of up to ``n_robots`` robots."""
     if n_robots < 1 or lifetimes < 1:
-        raise ValueError("a scenario needs at least one robot and one lifetime")
+        raise InputError("a scenario needs at least one robot and one lifetime")
     check_placeable(params, env, n_robots)
     robots = np.empty((lifetimes, n_robots, 2))
     blocks = np.empty((lifetimes, env.n_blocks, 2))
@@ -77,7 +78,7 @@ def check_placeable(params: TaskParams, env: Environment, n_robots: int) -> None
     discs = n_robots * params.robot_radius ** 2 + env.n_blocks * params.block_radius ** 2
     cover = math.pi * discs / (params.arena_size ** 2 - math.pi * params.zone_radius ** 2)
     if cover > MAX_COVER:
-        raise ValueError(f"{n_robots} robots and {env.n_blocks} blocks would cover "
+        raise InputError(f"{n_robots} robots and {env.n_blocks} blocks would cover "
                          f"{cover:.0%} of the arena, more than the {MAX_COVER:.0%} that random "
                          "placement can fill: use fewer robots or smaller discs")
 
@@ -92,4 +93,4 @@ def _place(params: TaskParams, radius: float, placed: list[tuple[float, float, f
         if all(np.hypot(x - px, y - py) >= radius + pr for px, py, pr in placed):
             placed.append((x, y, radius))
             return x, y
-    raise ValueError("could not place every object without overlap; the arena is too crowded")
+    raise InputError("could not place every object without overlap; the arena is too crowded")

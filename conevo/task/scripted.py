@@ -34,6 +34,7 @@ from conevo.task.outcome import Outcome, empty_outcome
 from conevo.task.params import TaskParams
 from conevo.task.reference import World
 from conevo.task.trials import Trials
+from conevo.validation import InputError
 
 _APPROACH = 0.0155   # where helpers stand around a block (inside the grip reach of 0.018)
 _STAGE_RING = 0.10   # where fetched blocks wait, from the zone centre
@@ -46,9 +47,9 @@ class ScriptedTeam:
     def __init__(self, world: World, rng: np.random.Generator, cooperate: bool = True,
                  specialties: np.ndarray | None = None, random_order: bool = False) -> None:
         if world.p.move_mode != "formula":
-            raise ValueError("the scripted team drives robots with move_mode = formula")
+            raise InputError("the scripted team drives robots with move_mode = formula")
         if specialties is not None and np.shape(specialties) != (world.R,):
-            raise ValueError(f"specialties must give one block type per robot ({world.R})")
+            raise InputError(f"specialties must give one block type per robot ({world.R})")
         self.w = world
         self.rng = rng
         self.cooperate = cooperate

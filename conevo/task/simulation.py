@@ -25,7 +25,7 @@ from conevo.task.scenario import Scenarios, check_placeable, draw_scenarios
 from conevo.task.scripted import run_scripted
 from conevo.task.sizes import batch_bytes, check_fits, recording_bytes
 from conevo.task.trials import Trials
-from conevo.validation import check_int_option
+from conevo.validation import InputError, check_int_option
 
 #: The controllers named rather than loaded.
 NAMED_CONTROLLERS = ("scripted", "scripted-solo", "random")
@@ -42,7 +42,7 @@ def simulate_team(params: TaskParams, env_id: int, controller: str, robots: int 
     check_int_option("epochs", epochs)
     check_int_option("seed", seed, 0)
     if (team is None) != (controller in NAMED_CONTROLLERS):
-        raise ValueError(f"controller {controller!r}: give networks for it, or one of "
+        raise InputError(f"controller {controller!r}: give networks for it, or one of "
                          f"{', '.join(NAMED_CONTROLLERS)}")
     if gif:
         check_gif_path(gif)

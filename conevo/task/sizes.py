@@ -16,6 +16,7 @@ from pathlib import Path
 
 from conevo.networks import DenseLayout
 from conevo.task.environments import Environment
+from conevo.validation import InputError
 
 #: Bytes of every number the engine stores (float64 and int64).
 NUMBER = 8
@@ -69,6 +70,6 @@ def check_fits(nbytes: int, what: str, most: str | None = None) -> None:
     ``nbytes`` exceed :func:`memory_limit`."""
     limit = memory_limit()
     if nbytes > limit:
-        raise ValueError(f"{what} would need about {gib(nbytes)} of memory, more than the "
+        raise InputError(f"{what} would need about {gib(nbytes)} of memory, more than the "
                          f"{gib(limit)} of this machine"
                          + (f"; most of it for {most}" if most else ""))

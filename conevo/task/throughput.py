@@ -13,7 +13,7 @@ from conevo.task.environments import get_environment
 from conevo.task.options import task_params
 from conevo.task.params import TaskParams
 from conevo.task.random_team import check_random_batch, random_team_batch
-from conevo.validation import check_int_option
+from conevo.validation import InputError, check_int_option
 
 
 def engine_speed(env_id: int = 3, trials: int = 600, robots: int = 10, iterations: int = 3000,
@@ -29,7 +29,7 @@ def engine_speed(env_id: int = 3, trials: int = 600, robots: int = 10, iteration
         check_int_option(name, value)
     overrides = dict(overrides or {})
     if {"iterations", "task.iterations"} & set(overrides):
-        raise ValueError("give the iterations as --iterations, not --set")
+        raise InputError("give the iterations as --iterations, not --set")
     params = task_params({**overrides, "iterations": iterations}, model)
     check_random_batch(params, env_id, trials, robots, 1)
     if announce is not None:

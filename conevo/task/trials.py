@@ -9,6 +9,7 @@ import numpy as np
 
 from conevo.task.environments import Environment
 from conevo.task.scenario import Scenarios
+from conevo.validation import InputError
 
 
 @dataclass(frozen=True)
@@ -29,25 +30,25 @@ class Trials:
         t, r = self.rows.shape
         if self.robots.ndim != 4 or self.robots.shape[0] != t or self.robots.shape[2] < r \
                 or self.robots.shape[3] != 2:
-            raise ValueError(f"robots must be [{t}, lifetimes, >={r}, 2], got {self.robots.shape}")
+            raise InputError(f"robots must be [{t}, lifetimes, >={r}, 2], got {self.robots.shape}")
         lifetimes = self.robots.shape[1]
         if self.blocks.ndim != 4 or self.blocks.shape[:2] != (t, lifetimes):
-            raise ValueError(f"blocks must be [{t}, {lifetimes}, blocks, 2]")
+            raise InputError(f"blocks must be [{t}, {lifetimes}, blocks, 2]")
         if self.keys.shape != (t, lifetimes):
-            raise ValueError(f"keys must be [{t}, {lifetimes}]")
+            raise InputError(f"keys must be [{t}, {lifetimes}]")
         present = self.rows >= 0
         n = present.sum(axis=1)
         if (n < 1).any() or (present != (np.arange(r)[None, :] < n[:, None])).any():
-            raise ValueError("every team needs >= 1 robot, in its first slots (-1 marks empty)")
+            raise InputError("every team needs >= 1 robot, in its first slots (-1 marks empty)")
 
     @classmethod
     def build(cls, rows: np.ndarray, scenarios: Scenarios) -> Trials:
         """Trials that all start from the same scenes (common random numbers, decisions A9)."""
         rows = np.asarray(rows, dtype=np.int64)
         if rows.ndim != 2:
-            raise ValueError("rows must be [trials, robots]")
+            raise InputError("rows must be [trials, robots]")
         if scenarios.max_robots < rows.shape[1]:
-            raise ValueError(f"the scenes hold {scenarios.max_robots} robots, "
+            raise InputError(f"the scenes hold {scenarios.max_robots} robots, "
                              f"the teams {rows.shape[1]}")
         robots, blocks, keys = scenarios.for_trials(rows.shape[0])
         return cls(rows, np.ascontiguousarray(robots[:, :, : rows.shape[1]]), blocks, keys)
@@ -71,7 +72,7 @@ class Trials:
     def check(self, env: Environment, n_nets: int) -> None:
         """Raise ``ValueError`` if the trials do not fit ``env`` or a batch of ``n_nets`` nets."""
         if self.blocks.shape[2] != env.n_blocks:
-            raise ValueError(f"environment {env.id} has {env.n_blocks} blocks, the scenes "
+            raise InputError(f"environment {env.id} has {env.n_blocks} blocks, the scenes "
                              f"{self.blocks.shape[2]}")
         if self.rows.max() >= n_nets:
-            raise ValueError(f"rows refer to network {self.rows.max()} of {n_nets}")
+            raise InputError(f"rows refer to network {self.rows.max()} of {n_nets}")
