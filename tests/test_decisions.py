@@ -16,8 +16,9 @@ from pathlib import Path
 
 import pytest
 
-from conevo.experiments.config import METHODS, apply_overrides, load_profile, resolve
+from conevo.experiments.config import apply_overrides, load_profile, resolve
 from conevo.experiments.methods import make_method
+from conevo.registry import method_names
 
 ROOT = Path(__file__).resolve().parents[1]
 DECISIONS = ROOT / "docs" / "decisions.md"
@@ -185,11 +186,11 @@ def current_values() -> dict[str, dict[str, object]]:
     """Every option a profile takes, by section, at its value in the ``smoke`` profile."""
     profile = load_profile("smoke")
     values: dict[str, dict[str, object]] = {}
-    for method in METHODS:
+    for method in method_names():
         joined = make_method(resolve(profile, method, 1, 0))
         config = dataclasses.asdict(joined.config())
         values[method] = {**config, **config.pop("breeding", {}), **joined.join_options()}
-    cfg = resolve(profile, METHODS[0], 1, 0)
+    cfg = resolve(profile, method_names()[0], 1, 0)
     values["task"] = {k: tuple(v) if isinstance(v, list) else v
                       for k, v in cfg.task.to_dict().items()}
     values["run"] = cfg.to_dict()["run"]
@@ -204,6 +205,6 @@ def test_every_option_named_is_accepted_by_a_profile():
     profile = load_profile("smoke")
     for section, name in sorted(named):
         assert name in values[section], f"docs/decisions.md names {section}.{name}: no such option"
-        method = section if section in METHODS else "cone2"
+        method = section if section in method_names() else "cone2"
         changed = apply_overrides(profile, {f"{section}.{name}": values[section][name]})
         resolve(changed, method, 1, 0)  # raises ValueError naming a key the profile refuses

@@ -30,10 +30,11 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from conevo.analysis.figures import COLORS, metrics_table, png_bytes, shared_legend
-from conevo.analysis.loading import METHOD_NAMES, METHODS, RunResult, StudyResults, load_study
+from conevo.analysis.figures import metrics_table, png_bytes, shared_legend
+from conevo.analysis.loading import RunResult, StudyResults, load_study
 from conevo.analysis.readings import write_csv
 from conevo.analysis.statistics import mean_sd, welch
+from conevo.registry import method_names, method_spec
 from conevo.storage import atomic_write, output_folder, output_path
 from conevo.validation import InputError
 
@@ -96,7 +97,7 @@ def ladder_rows(rungs: list[Rung]) -> list[dict[str, Any]]:
     for rung in rungs:
         study = rung.study
         for env in study.envs:
-            fitness = {m: _values(study.select(env, m), "team_fitness") for m in METHODS}
+            fitness = {m: _values(study.select(env, m), "team_fitness") for m in method_names()}
             for method in study.methods:
                 runs = study.select(env, method)
                 if not runs:
@@ -137,19 +138,19 @@ def ladder_png(rungs: list[Rung]) -> bytes:
     axes = fig.subplots(len(envs), 2, squeeze=False)
     budgets = [r.team_trials for r in rungs]
     for (ax_fit, ax_coop), env in zip(axes, envs):
-        for method in METHODS:
+        for method in method_names():
             for ax, key in ((ax_fit, "team_fitness"), (ax_coop, "cooperative_joins")):
                 xs, means = [], []
                 for rung in rungs:
                     values = _values(rung.study.select(env, method), key)
                     if values:
                         ax.scatter([rung.team_trials] * len(values), values, s=10,
-                                   color=COLORS[method], alpha=0.5, lw=0)
+                                   color=method_spec(method).color, alpha=0.5, lw=0)
                         xs.append(rung.team_trials)
                         means.append(float(np.mean(values)))
                 if xs:
-                    ax.plot(xs, means, color=COLORS[method], marker="o", ms=3, lw=1.2,
-                            label=METHOD_NAMES[method])
+                    ax.plot(xs, means, color=method_spec(method).color, marker="o", ms=3, lw=1.2,
+                            label=method_spec(method).label)
         controls = next((r.study for r in rungs if env in r.study.floors), rungs[0].study)
         for attr, key, label, color, style in REFERENCES:
             value = getattr(controls, attr).get(env, {}).get(key)
@@ -200,7 +201,7 @@ def _over_generations(rungs: list[Rung], methods: tuple[str, ...], column: str, 
                         label=f"{rung.name} ({len(runs)} runs)")
             ax.set_xscale("log")
             ax.set_ylim(*ylim)
-            ax.set_title(f"{METHOD_NAMES[method]}, environment {env}", fontsize=8)
+            ax.set_title(f"{method_spec(method).label}, environment {env}", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.set_ylabel(ylabel, fontsize=8)
             if drawn:
@@ -230,7 +231,7 @@ def write_ladder(folder: str | Path, out: str | Path | None = None) -> list[Path
             "CONE-2 team size over generations at each rung (mean over runs; the rungs share "
             "seeds)", (0, 11)),
         "ladder_curves.png": _over_generations(
-            rungs, METHODS, "best_team_fitness", "best team's fitness",
+            rungs, method_names(), "best_team_fitness", "best team's fitness",
             "Best team fitness over generations at each rung (mean over runs; the rungs share "
             "seeds)", (0, 1.05)),
     }

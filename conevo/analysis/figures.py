@@ -21,23 +21,32 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
-from conevo.analysis.loading import METHOD_NAMES, RunResult, StudyResults
+from conevo.analysis.loading import RunResult, StudyResults
 from conevo.analysis.statistics import mean_sd
+from conevo.registry import method_names, method_spec
 
-COLORS = {"cone2": "#1f77b4", "neat": "#ff7f0e", "control": "#7f7f7f"}
-LABELS = {**METHOD_NAMES, "control": "homogeneous control"}
+#: How the homogeneous control is drawn beside the methods (:class:`~conevo.registry.MethodSpec`
+#: gives theirs).
+CONTROL_STYLE = ("homogeneous control", "#7f7f7f")
 #: Team sizes the paper reports for CONE-2 (§VI): 3 robots in environment 1, else 10.
 PAPER_TEAM_SIZE = {1: 3}
 
 
+def series_style(series: str) -> tuple[str, str]:
+    """(label, colour) of a series: a method, or ``control``."""
+    if series == "control":
+        return CONTROL_STYLE
+    spec = method_spec(series)
+    return spec.label, spec.color
+
+
 def run_values(study: StudyResults, env: int) -> dict[str, list[float]]:
-    """Per-run final team fitness of each series of an environment (the control's values
-    are the homogeneous re-runs of the CONE-2 runs that have one)."""
-    cone2 = study.select(env, "cone2")
-    return {"cone2": [r.team_fitness for r in cone2],
-            "neat": [r.team_fitness for r in study.select(env, "neat")],
-            "control": [float(r.homogeneous["team_fitness"]) for r in cone2
-                        if r.homogeneous is not None]}
+    """Per-run final team fitness of each series of an environment: every registered method,
+    then the control (the homogeneous re-runs of the runs that have one)."""
+    values = {m: [r.team_fitness for r in study.select(env, m)] for m in method_names()}
+    values["control"] = [float(r.homogeneous["team_fitness"]) for m in method_names()
+                         for r in study.select(env, m) if r.homogeneous is not None]
+    return values
 
 
 def scripted_below_solo(study: StudyResults) -> list[int]:
@@ -74,14 +83,16 @@ def figure4_png(study: StudyResults) -> bytes:
     envs = study.envs
     fig = Figure(figsize=(max(7.5, 1.0 * len(envs) + 2), 4.6), dpi=110)
     ax = fig.add_subplot()
-    width = 0.27
+    every = (*method_names(), "control")
+    width = 0.81 / len(every)  # 0.27 for two methods and the control
     x = np.arange(len(envs))
-    for k, series in enumerate(("cone2", "neat", "control")):
+    for k, series in enumerate(every):
         stats = [mean_sd(run_values(study, env)[series]) for env in envs]
         means = np.array([s[0] for s in stats])
         sds = np.nan_to_num(np.array([s[1] for s in stats]))
-        ax.bar(x + (k - 1) * width, np.nan_to_num(means), width, yerr=sds, capsize=2,
-               color=COLORS[series], label=LABELS[series], error_kw={"lw": 0.8})
+        label, color = series_style(series)
+        ax.bar(x + (k - (len(every) - 1) / 2) * width, np.nan_to_num(means), width, yerr=sds,
+               capsize=2, color=color, label=label, error_kw={"lw": 0.8})
     labels = reference_labels(study)
     for series, key, kind, color, style in (
             (study.floors, "team_fitness", labels["floor"], "k", "-"),
@@ -92,8 +103,9 @@ def figure4_png(study: StudyResults) -> bytes:
             value = series.get(env, {}).get(key)
             if value is None:
                 continue
-            ax.plot([i - 1.5 * width, i + 1.5 * width], [value, value], color=color, ls=style,
-                    lw=1.6, label=None if labelled else kind)
+            half = len(every) / 2 * width
+            ax.plot([i - half, i + half], [value, value], color=color, ls=style, lw=1.6,
+                    label=None if labelled else kind)
             labelled = True
     ax.set_xticks(x, [str(e) for e in envs])
     ax.set_xlabel("environment")
@@ -116,8 +128,8 @@ def curves_png(study: StudyResults) -> bytes:
     """Team fitness of each generation's best team, mean +- sd over runs, per environment."""
     def draw(ax, env: int) -> None:
         for method in study.methods:
-            _band(ax, study.select(env, method), "best_team_fitness", COLORS[method],
-                  METHOD_NAMES[method])
+            label, color = series_style(method)
+            _band(ax, study.select(env, method), "best_team_fitness", color, label)
         ax.set_ylim(0, 1.05)
 
     return _panels(study.envs, draw, "best team's fitness (normalised)",
@@ -127,7 +139,7 @@ def curves_png(study: StudyResults) -> bytes:
 def team_size_png(study: StudyResults) -> bytes:
     """CONE-2 robots over generations, mean +- sd over runs, per environment."""
     def draw(ax, env: int) -> None:
-        _band(ax, study.select(env, "cone2"), "team_size", COLORS["cone2"], "CONE-2")
+        _band(ax, study.select(env, "cone2"), "team_size", series_style("cone2")[1], "CONE-2")
         ax.axhline(PAPER_TEAM_SIZE.get(env, 10), color="k", ls=":", lw=1, label="paper")
         ax.set_ylim(0, 11)
 

@@ -27,12 +27,11 @@ from typing import Any
 
 import numpy as np
 
+from conevo.registry import method_names, method_spec
 from conevo.seals import COOPERATION_KEYS, final_requirement, older_note, requirement
 from conevo.storage import check_seal, is_sealed, load_object, read_csv
 from conevo.validation import InputError
 
-METHODS = ("cone2", "neat")
-METHOD_NAMES = {"cone2": "CONE-2", "neat": "NEAT"}
 #: Columns of ``results.csv`` the analysis reads.
 RESULT_FIELDS = ("env", "method", "run", "team_fitness")
 #: Columns of ``metrics.csv`` the analysis reads (one row per generation).
@@ -97,7 +96,7 @@ class StudyResults:
 
     @property
     def methods(self) -> list[str]:
-        return [m for m in METHODS if any(m == p[1] for p in self.planned)]
+        return [m for m in method_names() if any(m == p[1] for p in self.planned)]
 
     def select(self, env: int, method: str) -> list[RunResult]:
         """Finished runs of one cell, by run index."""
@@ -139,7 +138,7 @@ def load_study(folder: str | Path) -> StudyResults:
         runs.append(run)
     for key in sorted(set(planned) - set(listed)):
         _check_unlisted(folder / "runs" / planned[key], results_path)
-    runs.sort(key=lambda r: (r.env, METHODS.index(r.method), r.run))
+    runs.sort(key=lambda r: (r.env, method_spec(r.method).seed_id, r.run))
     envs = sorted({k[0] for k in planned})
     check_one_reading(records)
     required = requirement(record, "study.json")
@@ -199,7 +198,7 @@ def read_results(path: Path) -> dict[tuple[int, str, int], dict[str, str]]:
             float(row["team_fitness"])
         except (TypeError, ValueError):
             raise InputError(f"damaged file {path}, line {line}: {row}") from None
-        if key[1] not in METHODS:
+        if key[1] not in method_names():
             raise InputError(f"damaged file {path}, line {line}: method {key[1]!r}")
         if key in rows:
             raise InputError(f"damaged file {path}, line {line}: run {key} listed twice")

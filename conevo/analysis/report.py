@@ -44,7 +44,7 @@ from conevo.analysis.figures import (
     team_size_png,
 )
 from conevo.analysis.heterogeneity import ALPHA as TEST_ALPHA
-from conevo.analysis.loading import METHOD_NAMES, METHODS, StudyResults, load_study
+from conevo.analysis.loading import StudyResults, load_study
 from conevo.analysis.statistics import ALPHA, Comparison, mean_sd, p_greater, welch
 from conevo.analysis.tables import (
     DEFAULT_LABELLING,
@@ -56,6 +56,7 @@ from conevo.analysis.tables import (
     table4_csv,
     table4_markdown,
 )
+from conevo.registry import method_names, method_spec
 from conevo.source import git_commit
 from conevo.storage import atomic_write, output_path
 from conevo.validation import InputError
@@ -76,9 +77,16 @@ COOPERATIVE_ENVS = tuple(range(2, 11))
 COMPARISONS = {"cone2_vs_neat": ("cone2", "neat"),
                "control_vs_cone2": ("control", "cone2"),
                "control_vs_neat": ("control", "neat")}
+
+
+def series_name(series: str) -> str:
+    """What the report calls a series of :data:`COMPARISONS`: a method's label, or
+    ``control``."""
+    return series if series == "control" else method_spec(series).label
+
+
 STATS_COLUMNS = ("env", "comparison", "mean_a", "mean_b", "n_a", "n_b", "t", "p_value",
                  "cohens_d", "ci_low", "ci_high")
-SERIES_NAMES = {**METHOD_NAMES, "control": "control"}
 
 #: The paper's protocol (Table III, §IV; decisions A9-A11, I1-I2) and where a study's value
 #: is found: (label, paper value, section, key).
@@ -164,18 +172,18 @@ def floor_summary(tests: Sequence[FloorTest]) -> str:
     """Where each method beat the floor: ``"CONE-2 in 1 of 2 environments (6); NEAT in 2 of
     2 environments (1, 6)"``."""
     parts = []
-    for method in METHODS:
+    for method in method_names():
         mine = [t for t in tests if t.method == method]
         if mine:
             above = [t.env for t in mine if t.above]
-            parts.append(f"{METHOD_NAMES[method]} in {len(above)} of {len(mine)} "
+            parts.append(f"{method_spec(method).label} in {len(above)} of {len(mine)} "
                          f"environments{f' ({env_list(above)})' if above else ''}")
     return "; ".join(parts) or "no finished run"
 
 
 def floor_section(tests: Sequence[FloorTest]) -> list[str]:
     """The table of every method's fitness against the random floor."""
-    rows = [[t.env, METHOD_NAMES[t.method], t.runs, f"{fmt(t.mean)} ({fmt(t.sd)})",
+    rows = [[t.env, method_spec(t.method).label, t.runs, f"{fmt(t.mean)} ({fmt(t.sd)})",
              fmt(t.floor), fmt_p(t.p_value), "yes" if t.above else "no"] for t in tests]
     return ["## Above the random floor", "",
             "Did evolution learn anything? Each method's runs (team fitness of each run's "
@@ -299,7 +307,7 @@ def cooperation_gate(study: StudyResults, env: int, gate: Gate | None) -> str | 
 def compare_check(study: StudyResults, comps: dict[tuple[int, str], Comparison], env: int,
                   name: str, want: str, gate: Gate | None = None) -> Check:
     """Whether sample a of comparison ``name`` is ``greater``, ``less`` or ``similar`` to b."""
-    a, b = (SERIES_NAMES[s] for s in COMPARISONS[name])
+    a, b = (series_name(s) for s in COMPARISONS[name])
     comp = comps.get((env, name))
     if comp is None:
         return Check(env, UNDECIDED, "not run", ("-",) * 8)
@@ -335,7 +343,7 @@ def compare_check(study: StudyResults, comps: dict[tuple[int, str], Comparison],
 def compare_part(study: StudyResults, comps: dict[tuple[int, str], Comparison],
                  statement: str, envs: Sequence[int], name: str, want: str,
                  gate: Gate | None = None) -> Part:
-    a, b = (SERIES_NAMES[s] for s in COMPARISONS[name])
+    a, b = (series_name(s) for s in COMPARISONS[name])
     headers = ("env", f"{a} mean", f"{b} mean", "n", f"{a} - {b} [95% CI]", "p",
                "Cohen's d", "floor", "solo ceiling")
     return Part(statement, tuple(envs), headers,
@@ -393,7 +401,7 @@ def composition_part(study: StudyResults, teams: Sequence[TeamComposition], meth
         team = found.get(env)
         if team is None:
             why = ("not run" if env not in study.envs
-                   else f"no finished {METHOD_NAMES[method]} run")
+                   else f"no finished {method_spec(method).label} run")
             checks.append(Check(env, UNDECIDED, why, ("-",) * 6))
             continue
         c = team.counts
@@ -617,14 +625,14 @@ def what_was_run(study: StudyResults) -> list[str]:
     lines = ["## What was run", "",
              f"Profile `{profile.get('name', '?')}`; model reading `{model}` (task options "
              f"set by the profile: {options}). Environments {env_list(study.envs)}; methods "
-             f"{', '.join(METHOD_NAMES[m] for m in study.methods)}; {finished} of "
+             f"{', '.join(method_spec(m).label for m in study.methods)}; {finished} of "
              f"{len(study.planned)} planned runs finished.", "",
              markdown_table(["protocol", "paper", "this study", "reduction"], rows)]
-    for method in METHOD_NAMES:
+    for method in method_names():
         section = profile.get(method, {})
         shown = {key for _, _, sec, key in PAPER_PROTOCOL if sec == method}
         rest = ", ".join(f"{k} = {v}" for k, v in sorted(section.items()) if k not in shown)
-        lines += [f"{METHOD_NAMES[method]} options set by the profile beyond the table: "
+        lines += [f"{method_spec(method).label} options set by the profile beyond the table: "
                   f"{rest or 'none'} (the rest are the package defaults, Table III).", ""]
     lines += fairness_lines(study, {**resolved, **task})
     budget = []
@@ -635,8 +643,9 @@ def what_was_run(study: StudyResults) -> list[str]:
         trials = sum(int(r.final["evaluations"]) for r in runs)
         steps = sum(int(r.final["robot_steps"]) for r in runs)
         wall = sum(float(r.final["wall_s"]) for r in runs)
-        budget.append([METHOD_NAMES[method], len(runs), f"{trials:,}", f"{trials // len(runs):,}",
-                       f"{steps:.3g}", f"{steps / len(runs):.3g}", f"{wall:,.1f}"])
+        budget.append([method_spec(method).label, len(runs), f"{trials:,}",
+                       f"{trials // len(runs):,}", f"{steps:.3g}", f"{steps / len(runs):.3g}",
+                       f"{wall:,.1f}"])
     paper_trials = PAPER["generations"] * PAPER["team_trials_per_generation"]
     paper_steps = paper_trials * PAPER["lifetimes"] * PAPER["iterations"] * PAPER["max_robots"]
     lines += ["Budget (team trials = genotype evaluations of decisions A10; robot-steps = "
@@ -670,9 +679,10 @@ def cooperation_section(study: StudyResults,
               "iterations a block spent held by two or more robots, summed over blocks.", ""]
     rows = []
     for (env, method), c in sorted(cells.items(), key=lambda kv: (kv[0][0],
-                                                                   METHODS.index(kv[0][1]))):
+                                                                   method_spec(kv[0][1]).seed_id)):
         solo = solo_ceiling_of(study, env)
-        rows.append([env, METHOD_NAMES[method], c.runs, f"{fmt(c.joins, 2)} ({fmt(c.joins_sd, 2)})",
+        rows.append([env, method_spec(method).label, c.runs,
+                     f"{fmt(c.joins, 2)} ({fmt(c.joins_sd, 2)})",
                      fmt(c.floor_joins, 2), fmt_p(c.p_value), "yes" if c.cooperated else "no",
                      fmt(c.co_hold_steps, 0), fmt(c.team_fitness),
                      fmt_share(c.share), "-" if solo is None else fmt(solo)])

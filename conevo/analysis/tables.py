@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from conevo.analysis.heterogeneity import check_rule, homogeneity_test, is_heterogeneous_team
-from conevo.analysis.loading import METHOD_NAMES, RunResult, StudyResults
+from conevo.analysis.loading import RunResult, StudyResults
 from conevo.analysis.specialization import (
     NON_SPECIALIST,
     TYPES,
@@ -27,6 +27,7 @@ from conevo.analysis.specialization import (
     is_heterogeneous,
     team_behaviour,
 )
+from conevo.registry import method_spec
 from conevo.validation import InputError
 
 #: The paper's Table IV (CONE-2 only): A, B, C specialists and non-specialists per env.
@@ -134,7 +135,7 @@ def table4_markdown(rows: Sequence[TeamComposition]) -> str:
     body = []
     for r in rows:
         paper = PAPER_TABLE4.get(r.env) if r.method == "cone2" else None
-        body.append([r.env, METHOD_NAMES[r.method], r.run, fmt(r.team_fitness), r.team_size,
+        body.append([r.env, method_spec(r.method).label, r.run, fmt(r.team_fitness), r.team_size,
                      *(r.counts[t] for t in TYPES), r.counts[NON_SPECIALIST], r.inactive,
                      "yes" if r.labels_heterogeneous else "no", fmt(r.p_exchangeable),
                      "yes" if r.heterogeneous else "no",

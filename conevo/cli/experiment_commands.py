@@ -14,7 +14,6 @@ import json
 from pathlib import Path
 from typing import Any
 
-from conevo.analysis.loading import METHOD_NAMES
 from conevo.cli.analysis_commands import print_verdicts
 from conevo.cli.options import (
     PROFILE_HELP,
@@ -26,6 +25,7 @@ from conevo.cli.options import (
     parse_assignments,
     progress_bar,
 )
+from conevo.registry import method_names, method_spec
 
 #: The keys of ``final.json`` that ``conevo evolve`` prints.
 SUMMARY = ("method", "env", "seed", "team_fitness", "team_size", "evaluations", "robot_steps",
@@ -43,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                      "conevo evolve --method cone2 --env 6 --set task.model=literal "
                      "--out runs/literal-6",
                      "conevo evolve --resume --out runs/neat-1"])
-    p.add_argument("--method", choices=("cone2", "neat"), help="needed unless resuming")
+    p.add_argument("--method", choices=method_names(), help="needed unless resuming")
     p.add_argument("--env", type=int, help="environment 1-10 (needed unless resuming)")
     p.add_argument("--profile", help=PROFILE_HELP)
     p.add_argument("--seed", type=int, help="the run's seed (default 0)")
@@ -155,7 +155,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({k: final[k] for k in SUMMARY}))
         return 0
-    print(f"{METHOD_NAMES[cfg.method]}, environment {cfg.env}, seed {cfg.seed}: team fitness "
+    print(f"{method_spec(cfg.method).label}, environment {cfg.env}, seed {cfg.seed}: team fitness "
           f"{final['team_fitness']:.3f} with {final['team_size']} robots, after "
           f"{final['evaluations']:,} team trials ({final['robot_steps']:.3g} robot-steps, "
           f"{final['wall_s']:.1f} s)")

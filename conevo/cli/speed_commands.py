@@ -15,6 +15,7 @@ import json
 import sys
 
 from conevo.cli.options import add_command, add_set_argument, model_help, parse_assignments
+from conevo.registry import method_names
 
 ENGINE_HELP = "engine throughput at paper settings, in robot-steps per second"
 ENGINE_ABOUT = ("Random teams in one batch, as a generation of the paper's protocol runs them, "
@@ -82,7 +83,7 @@ def engine_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def generation_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--method", required=True, choices=("cone2", "neat"))
+    p.add_argument("--method", required=True, choices=method_names())
     p.add_argument("--env", type=int, default=3, help="environment (default 3)")
     p.add_argument("--profile", default="paper", help="paper (default), quick, first, smoke, "
                    "or a .toml file")

@@ -23,14 +23,21 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from conevo.experiments.footprint import check_run_fits
+from conevo.experiments.methods import make_method
 from conevo.overrides import locate, split_sections
+from conevo.registry import method_names, method_spec
 from conevo.storage import parse_toml, read_text
+from conevo.task.environments import get_environment
 from conevo.task.options import TASK_KEYS, task_params
 from conevo.task.params import PREFERRED, TaskParams, model_name
 from conevo.validation import InputError, check_int, check_numbers, did_you_mean
 
-SECTIONS = ("run", "task", "cone2", "neat")
-METHODS = ("cone2", "neat")
+
+def sections() -> tuple[str, ...]:
+    """The sections of a profile: ``run``, ``task`` and one per registered method."""
+    return ("run", "task", *method_names())
+
 
 #: The ``run`` keys, their smallest and largest values: at least 100 times the paper's
 #: (500 generations, 600 team trials, 3 lifetimes, 20 evaluation lifetimes, 10 robots), and a
@@ -69,14 +76,14 @@ def load_profile(name_or_path: str) -> dict[str, Any]:
                              f"{', '.join(profile_names())} or give a .toml file")
         text, source = read_text(path), str(path)
     data = parse_toml(text, f"profile {source}")
-    unknown = set(data) - set(SECTIONS) - {"description"}
+    unknown = set(data) - set(sections()) - {"description"}
     if unknown:
         raise InputError(f"profile {source}: unknown section {sorted(unknown)[0]!r}")
-    for section in SECTIONS:
+    for section in sections():
         if not isinstance(data.get(section, {}), dict):
             raise InputError(f"profile {source}: {section} must be a table ([{section}]), "
                              f"got {data[section]!r}")
-    profile = {s: dict(data.get(s, {})) for s in SECTIONS}
+    profile = {s: dict(data.get(s, {})) for s in sections()}
     profile["name"] = source
     concrete_model(profile["task"])
     return profile
@@ -92,10 +99,8 @@ def concrete_model(task: dict[str, Any]) -> dict[str, Any]:
 
 def profile_keys() -> dict[str, frozenset[str]]:
     """The keys each section of a profile takes: what a bare ``--set`` key is looked up in."""
-    from conevo.experiments.methods import Cone2Method, NeatMethod
-
-    return {"run": frozenset(RUN_KEYS), "task": TASK_KEYS, "cone2": Cone2Method.keys(),
-            "neat": NeatMethod.keys()}
+    return {"run": frozenset(RUN_KEYS), "task": TASK_KEYS,
+            **{m: method_spec(m).join_class().keys() for m in method_names()}}
 
 
 def apply_overrides(profile: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:
@@ -140,7 +145,7 @@ class RunConfig:
         method's own section): what a resume that gives no options starts from."""
         return {"name": self.profile, "run": {k: getattr(self, k) for k in RUN_KEYS},
                 "task": self.task.to_dict(),
-                **{m: dict(self.algorithm) if m == self.method else {} for m in METHODS}}
+                **{m: dict(self.algorithm) if m == self.method else {} for m in method_names()}}
 
     def fingerprint(self) -> str:
         """SHA-256 of :meth:`to_dict`: what ties a checkpoint to the run that wrote it."""
@@ -159,18 +164,12 @@ class RunConfig:
 
 def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunConfig:
     """Validate a profile (with overrides applied) for one run."""
-    from conevo.experiments.footprint import check_run_fits
-    from conevo.experiments.methods import make_method
-    from conevo.task.environments import get_environment
-
-    if method not in METHODS:
-        raise InputError(f"unknown method {method!r}{did_you_mean(str(method), METHODS)}: "
-                         f"choose {' or '.join(METHODS)}")
+    method_spec(method)
     get_environment(env)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise InputError(f"seed must be a non-negative integer, got {seed!r}")
     keys = profile_keys()
-    for section in SECTIONS:
+    for section in sections():
         for key in sorted(profile[section]):
             locate(f"{section}.{key}", keys)
             check_numbers(section, key, profile[section][key])
@@ -183,7 +182,7 @@ def resolve(profile: dict[str, Any], method: str, env: int, seed: int) -> RunCon
     params = task_params(profile["task"])
     cfg = RunConfig(method=method, env=env, seed=seed, profile=profile["name"],
                     task=params, algorithm=dict(profile[method]), **run)
-    for other in METHODS:  # the section of the method not run is checked too
+    for other in method_names():  # the section of the method not run is checked too
         if other != method:
             make_method(dataclasses.replace(cfg, method=other,
                                             algorithm=dict(profile[other]))).config()
@@ -196,14 +195,12 @@ def profile_values(name_or_path: str = "quick") -> dict[str, dict[str, Any]]:
     the profile ``name_or_path`` (its own value, else the package default; the task's under
     the profile's reading): what ``conevo options`` lists. A key the method refuses in a
     profile (``neat.slope``: ``task.sigmoid_slope`` sets it) is left out."""
-    from conevo.experiments.methods import make_method
-
     profile = load_profile(name_or_path)
     keys = profile_keys()
-    cfg = resolve(profile, METHODS[0], 1, 0)
+    cfg = resolve(profile, method_names()[0], 1, 0)
     values: dict[str, dict[str, Any]] = {"run": {k: getattr(cfg, k) for k in sorted(RUN_KEYS)},
                                          "task": cfg.task.to_dict()}
-    for method in METHODS:
+    for method in method_names():
         joined = make_method(dataclasses.replace(cfg, method=method,
                                                  algorithm=dict(profile[method])))
         config = dataclasses.asdict(joined.config())

@@ -31,8 +31,10 @@ from typing import Any
 import numpy as np
 
 from conevo.experiments.config import RunConfig, resolve
+from conevo.experiments.footprint import FLOOR_TEAMS
 from conevo.experiments.run import evaluate_team, outcome_summary, stream
 from conevo.experiments.teamfile import load_team
+from conevo.registry import method_spec
 from conevo.seals import requirement
 from conevo.storage import check_seal, is_sealed, load_object, save_json, sealed
 from conevo.task import engine
@@ -42,10 +44,6 @@ from conevo.task.rules import solo_ceiling
 from conevo.task.scenario import draw_scenarios
 from conevo.task.scripted import run_scripted
 from conevo.task.trials import Trials
-
-#: Random teams evaluated for the floor (one value per team for the statistics).
-FLOOR_TEAMS = 20
-
 
 #: What a control's seal covers beside itself (paths from its folder), by where it lies.
 STUDY_SEAL = ("../study.json",)
@@ -155,7 +153,8 @@ def study_controls(profile: dict[str, Any], specs: list, seed: int, out: Path,
         results[f"controls/ceiling_env{env:02d}.json"] = scripted_ceiling(cfg, folder, seed,
                                                                           required)
     for s in specs:
-        if s.method == "cone2" and (Path(s.folder) / "final.json").exists():
+        controlled = method_spec(s.method).homogeneous_control
+        if controlled and (Path(s.folder) / "final.json").exists():
             results[f"{Path(s.folder).relative_to(out)}/homogeneous.json"] = \
                 homogeneous_control(resolve(profile, s.method, s.env, s.seed), Path(s.folder))
     return [name for name, result in results.items() if not is_sealed(result)]

@@ -12,39 +12,28 @@ in; both before anything is written or allocated.
 
 from __future__ import annotations
 
-from conevo.experiments.config import RunConfig
+from typing import TYPE_CHECKING, Any
+
+from conevo.experiments.methods import make_method
 from conevo.task.environments import get_environment
 from conevo.task.scenario import check_placeable
-from conevo.task.sizes import NUMBER, batch_bytes, check_fits, dense_bytes
+from conevo.task.sizes import batch_bytes, check_fits, dense_bytes
 
-#: Bytes a NEAT genome's Python objects take beyond its gene arrays (an upper estimate).
-GENOME_OVERHEAD = 2048
+if TYPE_CHECKING:
+    from conevo.experiments.config import RunConfig
+
+#: Random teams evaluated for the floor (one value per team for the statistics).
+FLOOR_TEAMS = 20
 
 
-def run_needs(cfg: RunConfig, algorithm) -> list[dict[str, int]]:
+def run_needs(cfg: RunConfig, algorithm: Any) -> list[dict[str, int]]:
     """Bytes a run holds at once in each of its steps (evolution, the final evaluation, the
     random-floor control), by what a message should name; ``algorithm`` is the method's
-    resolved configuration (:meth:`Method.config`)."""
-    from conevo.experiments.controls import FLOOR_TEAMS
-
+    resolved configuration (:meth:`Method.config`), whose join costs its own arrays
+    (:meth:`Method.memory`)."""
     env = get_environment(cfg.env)
     robots, trials = cfg.max_robots, cfg.team_trials_per_generation
-    if cfg.method == "cone2":
-        layout = algorithm.layout
-        team = algorithm.max_populations
-        # every trial's team: its genotypes, then the networks assembled from them
-        candidates = dense_bytes(layout, trials * team)
-        # the populations, the offspring bred from them, and the checkpoint's copy
-        method = ("CONE-2's populations: cone2.max_populations x task.hidden_neurons x "
-                  "cone2.subpop_size",
-                  NUMBER * 3 * team * layout.n_hidden * algorithm.subpop_size
-                  * layout.neuron_genes)
-    else:
-        team = robots
-        links = (algorithm.num_inputs + 1) * algorithm.num_outputs
-        candidates = NUMBER * trials * 2 * links  # the packed graphs of the generation
-        method = ("NEAT's genomes: team_trials_per_generation",
-                  trials * (NUMBER * 5 * links + GENOME_OVERHEAD))
+    team, candidates, method = make_method(cfg).memory(algorithm)
     generation = {"a generation: team_trials_per_generation x lifetimes x max_robots":
                   batch_bytes(env, trials, cfg.lifetimes, robots, team) + candidates,
                   method[0]: method[1]}
@@ -62,7 +51,7 @@ def run_needs(cfg: RunConfig, algorithm) -> list[dict[str, int]]:
     ]
 
 
-def check_run_fits(cfg: RunConfig, algorithm) -> None:
+def check_run_fits(cfg: RunConfig, algorithm: Any) -> None:
     """Raise ``ValueError`` when the run's robots cannot be placed or its largest step cannot
     fit in this machine's memory (naming what takes most of that step)."""
     check_placeable(cfg.task, get_environment(cfg.env), cfg.max_robots)

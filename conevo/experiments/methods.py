@@ -26,7 +26,9 @@ import numpy as np
 
 from conevo.algorithms.base import Candidate, Candidates, Strategy
 from conevo.networks import DenseNets, GraphNets
+from conevo.registry import method_spec
 from conevo.task.outcome import Outcome
+from conevo.task.sizes import NUMBER, dense_bytes
 from conevo.validation import InputError
 
 
@@ -74,6 +76,13 @@ class Method:
 
     def team_size(self, strategy: Strategy) -> int:
         """Robots in this generation's teams."""
+        raise NotImplementedError
+
+    def memory(self, algorithm: Any) -> tuple[int, int, tuple[str, int]]:
+        """The method's cost model (:mod:`conevo.experiments.footprint`), for its resolved
+        configuration ``algorithm``: the robots of its largest team, the bytes of a
+        generation's candidates, and (what a message names, bytes) of the arrays it holds
+        throughout the run."""
         raise NotImplementedError
 
     @staticmethod
@@ -129,6 +138,19 @@ class Cone2Method(Method):
     def team_size(self, strategy: Strategy) -> int:
         return int(strategy.team_size)
 
+    def memory(self, algorithm: Any) -> tuple[int, int, tuple[str, int]]:
+        layout, team = algorithm.layout, algorithm.max_populations
+        trials = self.cfg.team_trials_per_generation
+        # every trial's team: its genotypes, then the networks assembled from them; the
+        # populations, the offspring bred from them, and the checkpoint's copy
+        return team, dense_bytes(layout, trials * team), (
+            "CONE-2's populations: cone2.max_populations x task.hidden_neurons x "
+            "cone2.subpop_size",
+            NUMBER * 3 * team * layout.n_hidden * algorithm.subpop_size * layout.neuron_genes)
+
+
+#: Bytes a NEAT genome's Python objects take beyond its gene arrays (an upper estimate).
+GENOME_OVERHEAD = 2048
 
 #: How a NEAT genome meets the task (``neat.team``, decisions H1 and P9): as a team of clones
 #: credited with the team's fitness, or as one robot among copies of the fittest genome so far
@@ -215,7 +237,15 @@ class NeatMethod(Method):
     def team_size(self, strategy: Strategy) -> int:
         return self.cfg.max_robots
 
+    def memory(self, algorithm: Any) -> tuple[int, int, tuple[str, int]]:
+        trials = self.cfg.team_trials_per_generation
+        links = (algorithm.num_inputs + 1) * algorithm.num_outputs
+        # the packed graphs of the generation; the genomes
+        return self.cfg.max_robots, NUMBER * trials * 2 * links, (
+            "NEAT's genomes: team_trials_per_generation",
+            trials * (NUMBER * 5 * links + GENOME_OVERHEAD))
+
 
 def make_method(cfg) -> Method:
-    """The join for ``cfg.method``."""
-    return {"cone2": Cone2Method, "neat": NeatMethod}[cfg.method](cfg)
+    """The join for ``cfg.method``, as :mod:`conevo.registry` names it."""
+    return method_spec(cfg.method).join_class()(cfg)

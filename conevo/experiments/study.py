@@ -21,11 +21,12 @@ from typing import Any
 
 import numpy as np
 
-from conevo.experiments.config import METHODS, apply_overrides, load_profile, resolve
+from conevo.experiments.config import apply_overrides, load_profile, resolve
 from conevo.experiments.controls import study_controls
 from conevo.experiments.folders import FolderLock, clear_leftovers
 from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.run import NEVER_OVERWRITTEN, EditedRun, finished_result
+from conevo.registry import method_names, method_spec
 from conevo.seals import older_note
 from conevo.storage import (
     atomic_write,
@@ -36,7 +37,7 @@ from conevo.storage import (
     without_seal,
 )
 from conevo.task.environments import ENVIRONMENTS
-from conevo.validation import InputError, check_distinct, check_int_option, did_you_mean
+from conevo.validation import InputError, check_distinct, check_int_option
 
 RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
                   "co_hold_steps", "cooperative_fitness", "team_size", "populations",
@@ -46,8 +47,9 @@ COOPERATION_COLUMNS = ("cooperative_joins", "co_hold_steps", "cooperative_fitnes
 
 
 def run_seed(study_seed: int, env: int, method: str, run: int) -> int:
-    """The seed of one run of a study (independent streams per env, method and run)."""
-    seq = np.random.SeedSequence([study_seed, env, METHODS.index(method), run])
+    """The seed of one run of a study (independent streams per env, method and run; the
+    method's word is its registered seed id, whatever order methods are listed in)."""
+    seq = np.random.SeedSequence([study_seed, env, method_spec(method).seed_id, run])
     return int(seq.generate_state(1, np.uint32)[0])
 
 
@@ -98,9 +100,7 @@ class Study:
         check_distinct("--envs", envs)
         check_distinct("--methods", methods)
         for m in methods:
-            if m not in METHODS:
-                raise InputError(f"unknown method {m!r}{did_you_mean(m, METHODS)}: choose "
-                                 f"from {', '.join(METHODS)}")
+            method_spec(m)
         for env in envs:
             resolve(profile, methods[0], env, 0)  # validates the profile for every cell
         for m in methods:
@@ -197,7 +197,7 @@ class Study:
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=RESULT_COLUMNS, lineterminator="\n")
         writer.writeheader()
-        for key in sorted(rows, key=lambda k: (k[0], METHODS.index(k[1]), k[2])):
+        for key in sorted(rows, key=lambda k: (k[0], method_spec(k[1]).seed_id, k[2])):
             writer.writerow(rows[key])
         atomic_write(self.results_path, buf.getvalue().encode())
 
@@ -242,7 +242,7 @@ def grid(stored: Any = None, profile: str | None = None, envs: list[int] | None 
         name = profile or "quick"
         return (apply_overrides(load_profile(name), overrides or {}),
                 list(ENVIRONMENTS) if envs is None else envs,
-                list(METHODS) if methods is None else methods,
+                list(method_names()) if methods is None else methods,
                 default_runs(name) if runs is None else runs, 0 if seed is None else seed)
     base = stored.profile if profile is None else load_profile(profile)
     return (apply_overrides(base, overrides or {}), stored.envs if envs is None else envs,

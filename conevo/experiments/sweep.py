@@ -22,10 +22,11 @@ import re
 from pathlib import Path
 from typing import Any
 
-from conevo.experiments.config import METHODS, concrete_model
+from conevo.experiments.config import concrete_model
 from conevo.experiments.folders import refuse_links
 from conevo.experiments.resume import flatten, read_record, write_or_check
 from conevo.experiments.study import Study, grid, grid_options
+from conevo.registry import method_names
 from conevo.storage import output_folder, output_path, parse_toml, read_text
 from conevo.task.params import MODELS, TaskParams
 from conevo.validation import InputError, check_distinct, did_you_mean
@@ -62,10 +63,14 @@ def standard_readings() -> dict[str, dict[str, Any]]:
     return readings
 
 
-#: Sub-tables of a reading that set a profile section other than the task, and the key that
-#: limits a reading to some of the sweep's methods.
-SECTION_TABLES = ("run", "cone2", "neat")
+#: The key that limits a reading to some of the sweep's methods.
 METHODS_KEY = "methods"
+
+
+def section_tables() -> tuple[str, ...]:
+    """Sub-tables of a reading that set a profile section other than the task: ``run`` and
+    each method's."""
+    return ("run", *method_names())
 
 
 def load_readings(spec: str) -> dict[str, dict[str, Any]]:
@@ -110,12 +115,13 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
             raise InputError(f"reading name {name!r}: use letters, digits and _ only")
         opts = task_options(options)
         TaskParams.from_model(opts.pop("model", "literal"), **opts)
-        methods = options.get(METHODS_KEY, list(METHODS))
-        if not isinstance(methods, list) or not methods or set(methods) - set(METHODS):
+        known = method_names()
+        methods = options.get(METHODS_KEY, list(known))
+        if not isinstance(methods, list) or not methods or set(methods) - set(known):
             raise InputError(f"reading {name}: methods must be a list of "
-                             f"{', '.join(METHODS)}, got {methods!r}")
+                             f"{', '.join(known)}, got {methods!r}")
         check_distinct(f"reading {name}: methods", methods)
-        for section in SECTION_TABLES:
+        for section in section_tables():
             if not isinstance(options.get(section, {}), dict):
                 raise InputError(f"reading {name}: {section} must be a table of "
                                  f"{section} options ([{name}.{section}])")
@@ -124,7 +130,7 @@ def load_readings(spec: str) -> dict[str, dict[str, Any]]:
 
 def task_options(reading: dict[str, Any]) -> dict[str, Any]:
     """The task options of a reading (its keys but the section tables and ``methods``)."""
-    return {k: v for k, v in reading.items() if k not in (*SECTION_TABLES, METHODS_KEY)}
+    return {k: v for k, v in reading.items() if k not in (*section_tables(), METHODS_KEY)}
 
 
 def _ordered(stored: Any) -> dict[str, dict[str, Any]]:
@@ -152,7 +158,7 @@ class Sweep:
         for name, options in readings.items():
             reading_profile = copy.deepcopy(profile)
             reading_profile["task"].update(task_options(options))
-            for section in SECTION_TABLES:
+            for section in section_tables():
                 reading_profile[section].update(options.get(section, {}))
             chosen = [m for m in methods if m in options.get(METHODS_KEY, methods)]
             if not chosen:
