@@ -312,30 +312,8 @@ def _cross_into(a_innov, a_src, a_dst, a_w, a_on, b_innov, b_src, b_dst, b_w, b_
     return k
 
 
-def crossover(a: Genome, b: Genome, fitness_a: float, fitness_b: float, average: bool,
-              keep_disabled: float, picked_enabled: bool, rng: Random) -> Genome:
-    """The child of ``a`` and ``b`` aligned by innovation number (2002, section 3.2).
-
-    Matching genes: the weight of a random parent (``average=False``, "multipoint") or the mean
-    of both (``average=True``, "multipoint average"); a gene disabled in either parent is
-    disabled with probability ``keep_disabled`` (else enabled), and with ``picked_enabled`` a
-    random pick also keeps a disabled gene it picked disabled (NEAT C++ ``mate_multipoint``,
-    which copies the picked gene). Disjoint and excess genes come
-    from the fitter parent, or each from its parent with probability 1/2 when fitness is equal
-    (JAIR 2004, Fig. 4). A link present under two innovation numbers is kept once (the older).
-    """
-    better = 1 if fitness_a > fitness_b else (-1 if fitness_b > fitness_a else 0)
-    n = a.size + b.size
-    out = (np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n),
-           np.empty(n, np.bool_))
-    k = _cross_into(a.innov, a.src, a.dst, a.weight, a.enabled, b.innov, b.src, b.dst, b.weight,
-                    b.enabled, better, average, keep_disabled, picked_enabled,
-                    rng.random(2 * n), *out, 0)
-    return Genome(a.num_inputs, a.num_outputs, *(x[:k] for x in out))
-
-
 #: Weight-mutation schemes: ``"gene"`` treats every gene alike; ``"cpp"`` is NEAT C++'s
-#: ``Genome::mutate_link_weights`` (see :func:`mutate_weights`).
+#: ``Genome::mutate_link_weights`` (see :func:`_perturb`).
 WEIGHT_SCHEMES = ("gene", "cpp")
 
 
@@ -382,42 +360,35 @@ def _perturb(w, hit, replace, noise, gene_prob, replace_prob, cauchy_noise, powe
         w[i] = min(max(w[i], -clip), clip)
 
 
-def mutate_weights(g: Genome, gene_prob: float, replace_prob: float, noise: str, power: float,
-                   noise_cap: float | None, clip: float | None, rng: Random,
-                   scheme: str = "gene") -> Genome:
-    """The weights of ``g`` mutated, then clipped to ±``clip``.
-
-    ``scheme="gene"``: each gene with probability ``gene_prob`` gets noise added, or
-    (``replace_prob``) is set to a fresh noise draw. ``scheme="cpp"``: NEAT C++'s
-    ``mutate_link_weights`` with rate ``gene_prob``: half the genomes are "severe" (each gene
-    perturbed 70 %, replaced 20 %, kept 10 %); in the others the last 20 % of a genome of at
-    least 10 genes is perturbed 50 %, replaced 20 %, kept 30 %, and the rest perturbed with
-    probability ``rate`` (at rate 1, every gene). ``noise`` is ``"uniform"`` U(-power, power)
-    or ``"cauchy"`` Cauchy(0, power) limited to ±``noise_cap``.
-    """
-    n = g.size
-    cpp = scheme == "cpp"
-    severe = cpp and rng.random() < 0.5
-    u = rng.random(3 * n)
-    w = g.weight.copy()
-    _perturb(w, u[:n], u[n:2 * n], u[2 * n:], gene_prob, replace_prob, noise == "cauchy", power,
-             np.inf if noise_cap is None else noise_cap, np.inf if clip is None else clip, cpp,
-             severe)
-    return Genome(g.num_inputs, g.num_outputs, g.innov, g.src, g.dst, w, g.enabled)
-
-
 @numba.njit(cache=True)
 def breed(innov, src, dst, weight, enabled, start, mom, dad, better, average, perturb,
           severe, keep_disabled, picked_enabled, gene_prob, replace_prob, cauchy_noise, power,
           cap, clip, cpp, u):
     """A generation's children from packed parents (rows ``start[g] .. start[g+1]``).
 
-    Child c is the crossover of ``mom[c]`` and ``dad[c]`` (as :func:`crossover`), or a copy of
-    ``mom[c]`` when ``dad[c] < 0``; its weights are then mutated (as :func:`mutate_weights`,
-    the C++ scheme where ``cpp``, with ``severe[c]``) where ``perturb[c]``. With ``n_c`` the
-    genes of its parents together, it reads the next
-    ``5 * n_c`` uniforms of ``u``: 2 per gene for crossover, then hit, replace and noise.
-    Returns the packed children ``(innov, src, dst, weight, enabled, start)``.
+    Child c is the crossover of ``mom[c]`` and ``dad[c]``, or a copy of ``mom[c]`` when
+    ``dad[c] < 0``; its weights are then mutated (:func:`_perturb`, the C++ scheme where
+    ``cpp``, with ``severe[c]``) where ``perturb[c]``. With ``n_c`` the genes of its parents
+    together, it reads the next ``5 * n_c`` uniforms of ``u``: 2 per gene for crossover, then
+    hit, replace and noise. Returns the packed children ``(innov, src, dst, weight, enabled,
+    start)``.
+
+    Crossover aligns the parents by innovation number (2002, section 3.2). Matching genes: the
+    weight of a random parent (``average[c]`` False, "multipoint") or the mean of both
+    ("multipoint average"); a gene disabled in either parent is disabled with probability
+    ``keep_disabled`` (else enabled), and with ``picked_enabled`` a random pick also keeps a
+    disabled gene it picked disabled (NEAT C++ ``mate_multipoint``, which copies the picked
+    gene). Disjoint and excess genes come from the fitter parent (``better[c]``: 1 mom, -1
+    dad), or each from its parent with probability 1/2 on a tie (JAIR 2004, Fig. 4). A link
+    present under two innovation numbers is kept once (the older).
+
+    Weight mutation (``gene_prob``, ``replace_prob``): each gene with probability
+    ``gene_prob`` gets noise added, or (``replace_prob``) is set to a fresh noise draw; the C++
+    scheme is ``mutate_link_weights`` with rate ``gene_prob``: a ``severe`` genome's genes are
+    perturbed 70 %, replaced 20 %, kept 10 %; in the others the last 20 % of a genome of at
+    least 10 genes is perturbed 50 %, replaced 20 %, kept 30 %, and the rest perturbed with
+    probability ``rate``. Noise is U(-power, power), or Cauchy(0, power) limited to ±``cap``
+    (``cauchy_noise``); every weight is then clipped to ±``clip``.
     """
     n = mom.shape[0]
     bound = np.empty(n, np.int64)

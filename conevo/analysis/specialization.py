@@ -61,11 +61,6 @@ def degree(switches: int, grips: int) -> float:
     return switches / (grips - 1)
 
 
-def sequence_degree(sequence: Sequence[Any]) -> float:
-    """S of one lifetime given its grip sequence (NaN for an empty one)."""
-    return degree(switch_count(sequence), len(sequence))
-
-
 @dataclass(frozen=True)
 class Behaviour:
     """One robot's specialisation over the evaluation lifetimes."""

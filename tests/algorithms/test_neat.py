@@ -26,10 +26,9 @@ from conevo.algorithms.neat_genome import (
     add_node,
     add_sensor,
     align,
+    breed,
     compatibility,
-    crossover,
     make_genome,
-    mutate_weights,
     open_links,
     pack,
     reenable,
@@ -37,6 +36,40 @@ from conevo.algorithms.neat_genome import (
     toggle_enable,
 )
 from conevo.networks import GraphNets
+
+
+def bred(parents, mom, dad, better=0, average=False, perturb=False, severe=False,
+         keep_disabled=0.75, picked_enabled=False, gene_prob=0.0, replace_prob=0.0,
+         noise="uniform", power=2.5, cap=None, clip=None, scheme="gene", rng=None):
+    """The one child of :func:`breed` (the production path, one compiled call per generation)
+    bred from ``parents[mom]`` and ``parents[dad]`` (``dad`` None: a copy of ``mom``)."""
+    packed = pack(list(parents))
+    n = parents[mom].size + (parents[dad].size if dad is not None else 0)
+    arrays = breed(packed["innov"], packed["src"], packed["dst"], packed["weight"],
+                   packed["enabled"], packed["start"], np.array([mom]),
+                   np.array([-1 if dad is None else dad]), np.array([better]),
+                   np.array([average]), np.array([perturb]), np.array([severe]),
+                   keep_disabled, picked_enabled, gene_prob, replace_prob, noise == "cauchy",
+                   power, np.inf if cap is None else cap, np.inf if clip is None else clip,
+                   scheme == "cpp", rng.random(5 * n))
+    first = parents[mom]
+    return make_genome(first.num_inputs, first.num_outputs, *arrays[:5])
+
+
+def crossover(a, b, fitness_a, fitness_b, average, keep_disabled, picked_enabled, rng):
+    """The crossover of ``a`` and ``b`` as :func:`breed` makes it, weights unmutated."""
+    better = 1 if fitness_a > fitness_b else (-1 if fitness_b > fitness_a else 0)
+    return bred((a, b), 0, 1, better, average, keep_disabled=keep_disabled,
+                picked_enabled=picked_enabled, rng=rng)
+
+
+def mutate_weights(g, gene_prob, replace_prob, noise, power, noise_cap, clip, rng,
+                   scheme="gene"):
+    """``g``'s weights mutated as :func:`breed` mutates a child copied from one parent."""
+    severe = scheme == "cpp" and rng.random() < 0.5
+    return bred((g,), 0, None, perturb=True, severe=severe, gene_prob=gene_prob,
+                replace_prob=replace_prob, noise=noise, power=power, cap=noise_cap, clip=clip,
+                scheme=scheme, rng=rng)
 
 # 2 sensors (0, 1), bias 2, output 3; hidden ids from 4.
 P, O = 2, 1

@@ -10,10 +10,14 @@ from conevo.analysis.specialization import (
     degree,
     is_heterogeneous,
     robot_behaviour,
-    sequence_degree,
     switch_count,
     team_behaviour,
 )
+
+
+def sequence_degree(sequence):
+    """S of one lifetime given its grip sequence (NaN for an empty one)."""
+    return degree(switch_count(sequence), len(sequence))
 
 
 def test_the_papers_example_a3_n6_is_one_half():
