@@ -26,6 +26,7 @@ episode runs; results ``steps [E]`` (actions after which the system was still wi
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numba
@@ -55,8 +56,10 @@ TAU = 0.01
 STEPS_PER_ACTION = 2
 TRACK_LIMIT = 2.4
 ANGLE_LIMIT = 0.628329
-#: Initial long-pole angle: 0.07 rad, as in Gomez's and Stanley's code (their comment says 1°).
-START_THETA1 = 0.07
+#: Initial long-pole angle (``task.start_angle``), by name: ``"code"``, the 0.07 rad (4°) of
+#: Gomez's and Stanley's code (under a comment that says one degree), the default; ``"text"``,
+#: the 1° (0.01745 rad) of the 2002 paper's text. Any other angle is given in radians.
+START_ANGLES = {"code": 0.07, "text": math.radians(1.0)}
 #: Constant last input of a dense network (Gomez's and Stanley's input[6] = .5).
 DENSE_BIAS_INPUT = 0.5
 #: Value of a graph network's bias node in the tasks' episodes: NEAT C++ loads the same .5
@@ -216,9 +219,21 @@ def simulate(nets: DenseNets | GraphNets, velocities: bool, starts: np.ndarray, 
     return steps, jiggle
 
 
-def standard_start() -> np.ndarray:
-    """The start state of every training episode: theta1 = 0.07 rad, the rest 0."""
-    return np.array([0.0, 0.0, START_THETA1, 0.0, 0.0, 0.0])
+def standard_start(theta1: float = START_ANGLES["code"]) -> np.ndarray:
+    """The start state of every training episode: the long pole at ``theta1`` (0.07 rad
+    unless the task's ``start_angle`` says otherwise), the rest 0."""
+    return np.array([0.0, 0.0, theta1, 0.0, 0.0, 0.0])
+
+
+def start_theta(name: str, value: Any) -> float:
+    """``value`` of a task's ``start_angle`` in radians: a name of :data:`START_ANGLES` or an
+    angle within the failure limit; an :class:`InputError` naming the task otherwise."""
+    if isinstance(value, str) and value in START_ANGLES:
+        return START_ANGLES[value]
+    if not is_real(value) or not math.isfinite(value) or abs(value) >= ANGLE_LIMIT:
+        raise InputError(f"{name} task.start_angle must be {' or '.join(map(repr, START_ANGLES))}"
+                         f" or radians within ±{ANGLE_LIMIT}, got {value!r}")
+    return float(value)
 
 
 def generalization_starts() -> np.ndarray:
@@ -245,7 +260,8 @@ class _DoublePole(BenchmarkTask):
     :mod:`conevo.networks.graph` convention (``candidate.network().activate`` uses 1.0).
     ``esp_hidden`` is the number of hidden units of the ESP preset's network, one
     sub-population each (:data:`ESP_HIDDEN`); the population is ``esp_hidden`` times the
-    preset's ``subpop_size``.
+    preset's ``subpop_size``. ``start_angle`` is the long pole's angle at the start of every
+    episode but the generalisation test's (:data:`START_ANGLES`).
     """
 
     velocities: bool = True
@@ -256,8 +272,9 @@ class _DoublePole(BenchmarkTask):
     generalization_steps = 1_000
 
     def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, budget: int | None = None,
-                 esp_hidden: int = ESP_HIDDEN) -> None:
+                 esp_hidden: int = ESP_HIDDEN, start_angle: float | str = "code") -> None:
         super().__init__(budget)
+        self.start = standard_start(start_theta(self.name, start_angle))
         if not is_real(graph_bias) or not np.isfinite(graph_bias):
             raise InputError(f"{self.name} task.graph_bias must be a finite number, "
                              f"got {graph_bias!r}")
@@ -304,7 +321,7 @@ class DoublePoleVelocities(_DoublePole):
 
     def evaluate(self, candidates: Candidates) -> Evaluation:
         nets, rows = self._nets(candidates)
-        steps, _ = self.simulate(nets, standard_start(), self.long_steps, rows)
+        steps, _ = self.simulate(nets, self.start, self.long_steps, rows)
         solved = steps == self.long_steps
         counted = int(np.argmax(solved)) + 1 if solved.any() else len(rows)
         return Evaluation(steps.astype(np.float64), solved, counted,
@@ -358,8 +375,8 @@ class DoublePoleNoVelocities(_DoublePole):
 
     def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, champion: str = "species",
                  count: str = "to_winner", budget: int | None = None,
-                 esp_hidden: int = ESP_HIDDEN) -> None:
-        super().__init__(graph_bias, budget, esp_hidden)
+                 esp_hidden: int = ESP_HIDDEN, start_angle: float | str = "code") -> None:
+        super().__init__(graph_bias, budget, esp_hidden, start_angle)
         for option, value, choices in (("champion", champion, CHAMPION_CHOICES),
                                        ("count", count, COUNT_CHOICES)):
             if value not in choices:
@@ -393,10 +410,10 @@ class DoublePoleNoVelocities(_DoublePole):
 
     def evaluate(self, candidates: Candidates) -> Evaluation:
         nets, rows = self._nets(candidates)
-        steps, jiggle = self.simulate(nets, standard_start(), self.episode_steps, rows)
+        steps, jiggle = self.simulate(nets, self.start, self.episode_steps, rows)
         fitness = damping_fitness(steps, jiggle, self.episode_steps)
         champ = self.pick_champion(fitness, candidates.groups)
-        long_steps, _ = self.simulate(nets, standard_start(), self.long_steps, rows[[champ]])
+        long_steps, _ = self.simulate(nets, self.start, self.long_steps, rows[[champ]])
         generalization = None
         solved = np.zeros(len(rows), bool)
         if long_steps[0] == self.long_steps:

@@ -1,10 +1,14 @@
 """Benchmark runs: ask → evaluate → tell until a candidate is solved or the budget is spent.
 
-Evaluations are what each task's ``evaluate`` reports for a generation, counted as Stanley &
-Miikkulainen (2002) count them (XOR and DPNV: every network of every generation; DPV: in the
-solving generation, the networks up to the first solver). The run stops after the generation in
-which the first solution appears. A run that finds no solution within ``task.max_evaluations``
-counts as a failure with the whole budget. Runs of one benchmark get their seeds from
+Evaluations are counted two ways. ``evaluations`` is what each task's ``evaluate`` reports for
+a generation, as Stanley & Miikkulainen (2002) count them (XOR and DPNV: every network of every
+generation; DPV: in the solving generation, the networks up to the first solver).
+``generation_evaluations`` counts whole generations, the solving one included (19 generations
+of 200 networks: 3,800), the count of the ESP figures the paper quotes. Each published figure
+says which count it is (``count`` of :data:`PUBLISHED`), and ``compared`` sets it beside the
+measured mean of the same count. The run stops after the generation in which the first
+solution appears. A run that finds no solution within ``task.max_evaluations`` counts as a
+failure with the whole budget, in both counts. Runs of one benchmark get their seeds from
 ``np.random.SeedSequence(seed).spawn(runs)``, so run *k* is the same whatever ``runs`` is.
 """
 
@@ -34,21 +38,29 @@ ALGOS = ("neat", "esp")
 #: Runs per benchmark in the publications compared with.
 DEFAULT_RUNS = {"xor": 100, "dpv": 20, "dpnv": 10}
 
-#: Published figures (Stanley & Miikkulainen 2002, Table 1-3; ESP figures quoted there).
+#: The two counts of evaluations (module docstring): the key of each in a run's result.
+COUNTS = {"to_solver": "evaluations", "generations": "generation_evaluations"}
+
+#: Published figures (Stanley & Miikkulainen 2002, Table 1-3; ESP figures quoted there), each
+#: with the count its ``mean_evaluations`` is in (:data:`COUNTS`): NEAT's as Stanley counts
+#: them (XOR and DPNV every network of every generation, so either count), ESP's in whole
+#: generations (DPV: 19 generations x 200 networks).
 PUBLISHED: dict[tuple[str, str], dict[str, Any]] = {
     ("xor", "neat"): {"source": "Stanley & Miikkulainen 2002", "runs": 100, "success_rate": 1.0,
+                      "count": "to_solver",
                       "mean_evaluations": 4755, "std_evaluations": 2553, "max_evaluations": 13459,
                       "mean_generations": 32, "mean_hidden_nodes": 2.35,
                       "mean_enabled_connections": 7.48},
     ("dpv", "neat"): {"source": "Stanley & Miikkulainen 2002", "runs": 120, "success_rate": 1.0,
-                      "mean_evaluations": 3600, "std_evaluations": 2704},
+                      "count": "to_solver", "mean_evaluations": 3600, "std_evaluations": 2704},
     ("dpv", "esp"): {"source": "Stanley & Miikkulainen 2002 (ESP, population 200)",
-                     "mean_evaluations": 3800},
+                     "count": "generations", "mean_evaluations": 3800},
     ("dpnv", "neat"): {"source": "Stanley & Miikkulainen 2002", "runs": 20, "success_rate": 1.0,
-                       "mean_evaluations": 33184, "std_evaluations": 21790,
+                       "count": "to_solver", "mean_evaluations": 33184, "std_evaluations": 21790,
                        "mean_generalization": 286},
     ("dpnv", "esp"): {"source": "Stanley & Miikkulainen 2002 (ESP, population 1,000)",
-                      "mean_evaluations": 169466, "mean_generalization": 289},
+                      "count": "generations", "mean_evaluations": 169466,
+                      "mean_generalization": 289},
 }
 
 
@@ -98,9 +110,10 @@ class RunResult:
 
     seed: int
     solved: bool
-    evaluations: int
+    evaluations: int             # as the task counts them, up to its first solver
     generations: int
     wall_s: float
+    generation_evaluations: int = 0  # every network of every generation run
     hidden_nodes: int | None = None
     enabled_connections: int | None = None
     winner: dict[str, Any] = field(default_factory=dict)
@@ -112,11 +125,12 @@ def run_once(task: BenchmarkTask, algo: str, seed: int,
     start = time.perf_counter()
     strategy = task.make_strategy(algo, seed, overrides)
     task.start_run()
-    evaluations = generations = 0
+    evaluations = generations = whole = 0
     while evaluations < task.max_evaluations:
         candidates = strategy.ask()
         ev = task.evaluate(candidates)
         evaluations += ev.evaluations
+        whole += len(candidates)
         generations += 1
         if ev.solved.any():
             solved = np.flatnonzero(ev.solved)
@@ -124,10 +138,10 @@ def run_once(task: BenchmarkTask, algo: str, seed: int,
             winner = task.winner_stats(candidates[i])
             hidden, links = graph_size(candidates.nets, int(candidates.rows[i, 0]))
             return RunResult(seed, True, evaluations, generations, time.perf_counter() - start,
-                             hidden, links, winner)
+                             whole, hidden, links, winner)
         strategy.tell(ev.fitness)
     return RunResult(seed, False, task.max_evaluations, generations,
-                     time.perf_counter() - start)
+                     time.perf_counter() - start, task.max_evaluations)
 
 
 def graph_size(nets: Any, row: int) -> tuple[int | None, int | None]:
@@ -194,6 +208,8 @@ def summarize(task: BenchmarkTask, algo: str, seed: int,
         "median_evaluations": float(np.median(evals)),
         "std_evaluations": float(evals.std(ddof=1)) if len(results) > 1 else 0.0,
         "max_evaluations": int(evals.max()),
+        "mean_generation_evaluations": float(np.mean([r.generation_evaluations
+                                                      for r in results])),
         "mean_generations": float(np.mean([r.generations for r in results])),
         "wall_s_per_run": float(np.mean([r.wall_s for r in results])),
         "mean_hidden_nodes": mean_of([r.hidden_nodes for r in winners]),
@@ -205,5 +221,16 @@ def summarize(task: BenchmarkTask, algo: str, seed: int,
                for v in values):
             out[f"mean_{key}"] = mean_of(values)
     out["published"] = PUBLISHED.get((task.name, algo))
+    out["compared"] = compared(out, out["published"])
     out["per_run"] = [asdict(r) for r in results]
     return out
+
+
+def compared(result: dict[str, Any], published: dict[str, Any] | None) -> dict[str, Any] | None:
+    """The published mean evaluations beside the measured mean of the same count (the count
+    the publication used, :data:`COUNTS`); None without a published figure."""
+    if not published or "mean_evaluations" not in published:
+        return None
+    count = published["count"]
+    return {"count": count, "published": published["mean_evaluations"],
+            "measured": result[f"mean_{COUNTS[count]}"]}

@@ -11,6 +11,7 @@ from typing import Any
 
 from conevo.benchmarks.runner import (
     ALGOS,
+    COUNTS,
     DEFAULT_RUNS,
     TASKS,
     RunResult,
@@ -39,7 +40,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="change the preset: neat.FIELD or esp.FIELD (a field of the "
                         "algorithm's configuration), task.OPTION (all: budget; dpv, dpnv: "
-                        "graph_bias; dpnv: champion, count), or a bare KEY that one of them "
+                        "graph_bias, start_angle (code: 0.07 rad, text: 1 degree, or "
+                        "radians); dpnv: champion, count), or a bare KEY that one of them "
                         "has; repeatable")
     p.set_defaults(func=cmd_benchmark)
 
@@ -88,7 +90,9 @@ def table(result: dict[str, Any]):
     t.add_column("measured", justify="right")
     t.add_column(published.get("source", "published"), justify="right")
     rows = [("success rate", "success_rate", "{:.0%}"),
-            ("mean evaluations", "mean_evaluations", "{:,.0f}"),
+            ("mean evaluations (up to the first solver)", "mean_evaluations", "{:,.0f}"),
+            ("mean evaluations (whole generations)", "mean_generation_evaluations",
+             "{:,.0f}"),
             ("median evaluations", "median_evaluations", "{:,.0f}"),
             ("sd evaluations", "std_evaluations", "{:,.0f}"),
             ("worst run evaluations", "max_evaluations", "{:,.0f}"),
@@ -98,7 +102,12 @@ def table(result: dict[str, Any]):
     rows += [(k[5:].replace("_", " "), k, "{:.1f}") for k in result
              if k.startswith("mean_") and k not in {r[1] for r in rows}]
     rows.append(("wall time per run (s)", "wall_s_per_run", "{:.3f}"))
+    same = result.get("compared") or {}
     for label, key, fmt in rows:
+        figure = published.get(key)
+        if key.endswith("evaluations") and key.startswith("mean_") and same:
+            # the published mean stands beside the measured one of its own count
+            figure = same["published"] if key == f"mean_{COUNTS[same['count']]}" else None
         t.add_row(label, *("—" if v is None else fmt.format(v)
-                           for v in (result.get(key), published.get(key))))
+                           for v in (result.get(key), figure)))
     return t

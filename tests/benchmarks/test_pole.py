@@ -262,3 +262,14 @@ def test_teams_are_refused():
     nets = GraphNets.from_specs([GraphSpec(6, 1, ())] * 4)
     with pytest.raises(ValueError, match="single networks"):
         DoublePoleVelocities().evaluate(Candidates(nets, np.arange(4).reshape(2, 2)))
+
+
+def test_the_start_angle_is_the_codes_by_default_the_texts_on_request():
+    from conevo.benchmarks.runner import make_task
+
+    assert make_task("dpv").start.tolist() == [0.0, 0.0, 0.07, 0.0, 0.0, 0.0]
+    assert make_task("dpnv", {"start_angle": "text"}).start[2] == pytest.approx(math.pi / 180)
+    assert make_task("dpv", {"start_angle": 0.03}).start[2] == 0.03
+    for bad in ("degree", 0.7, float("nan"), True):
+        with pytest.raises(ValueError, match="dpv task.start_angle must be 'code' or 'text'"):
+            make_task("dpv", {"start_angle": bad})

@@ -99,3 +99,23 @@ def test_task_options_set_the_budget_and_are_checked():
                              ({"graph_bias": 0.5}, "graph_bias")):
         with pytest.raises(ValueError, match=culprit):
             make_task("xor", options)
+
+
+def test_evaluations_are_counted_to_the_first_solver_and_in_whole_generations():
+    out = benchmark("dpv", "esp", 1, seed=0, task_options={"budget": 4000})
+    run = out["per_run"][0]
+    size = 200  # ESP's DPV preset: 10 sub-populations of 20, 200 networks a generation
+    if run["solved"]:
+        assert run["generation_evaluations"] == run["generations"] * size
+        assert (run["generations"] - 1) * size < run["evaluations"] <= run["generation_evaluations"]
+    else:
+        assert run["generation_evaluations"] == run["evaluations"] == 4000
+    # the published ESP figure (19 generations x 200) is compared in whole generations
+    assert out["compared"] == {"count": "generations", "published": 3800,
+                               "measured": out["mean_generation_evaluations"]}
+
+
+def test_a_failed_run_counts_its_whole_budget_in_both_counts():
+    result = run_once(Impossible(), "neat", 3)
+    assert result.generation_evaluations == result.evaluations == 100
+    assert summarize(Impossible(), "neat", 0, [result])["compared"] is None
