@@ -44,10 +44,9 @@ costs little more than its evaluation.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, fields
 from typing import Any
 
-import numba
 import numpy as np
 
 from conevo.algorithms.base import (
@@ -58,15 +57,14 @@ from conevo.algorithms.base import (
     rng_from_state,
     rng_state,
 )
+from conevo.algorithms.neat_config import NEATConfig
 from conevo.algorithms.neat_genome import (
-    WEIGHT_SCHEMES,
     Genome,
     Innovations,
     UniformBuffer,
     add_link,
     add_node,
     add_sensor,
-    assign_species,
     breed,
     compatibility,
     initial_genome,
@@ -75,171 +73,13 @@ from conevo.algorithms.neat_genome import (
     toggle_enable,
     unpack,
 )
+from conevo.algorithms.neat_phenotype import PhenotypeCache
+from conevo.algorithms.neat_reproduction import Draw, Plan, offspring_counts, survivors
+from conevo.algorithms.neat_species import Species, eligible_species, speciate, steer_threshold
 from conevo.networks import GraphNets
 from conevo.validation import (
     InputError,
-    check_bool,
-    check_choice,
-    check_int,
-    check_positive,
-    check_probability,
-    is_finite,
-    is_real,
-    require,
 )
-
-_PROBABILITIES = (
-    "survival_threshold", "mutate_only_prob", "mate_only_prob", "interspecies_prob",
-    "mate_multipoint_prob", "keep_disabled_prob", "add_node_prob", "add_link_prob",
-    "add_sensor_prob", "recurrent_link_prob", "weight_mutate_prob", "weight_gene_prob",
-    "weight_replace_prob", "toggle_enable_prob", "reenable_prob",
-)
-
-
-@dataclass(frozen=True)
-class NEATConfig:
-    """NEAT's hyper-parameters; the defaults are the seed paper's (use :meth:`paper`).
-
-    Sources of the defaults: T = the seed paper's Table III, H = docs/decisions.md section H,
-    J = JAIR 2004 / NEAT C++ defaults, A = an assumption recorded in docs/decisions.md.
-    """
-
-    num_inputs: int = 22                  # T: sensor pool (maximum inputs)
-    num_outputs: int = 3                  # T: motor outputs
-    pop_size: int = 600                   # T
-    initial_sensors: int | None = 3       # H2: sensors per initial genome (None: all of them)
-    initial_weight_range: float = 1.0     # H2: initial and new-link weights U(-r, r)
-    excess_coeff: float = 2.0             # T: c1
-    disjoint_coeff: float = 2.0           # T: c2
-    weight_coeff: float = 1.0             # T: c3
-    compatibility_threshold: float = 6.0  # T: initial δt
-    target_species: int | None = 10       # H4/A: δt steered toward this count (None: fixed δt)
-    threshold_step: float = 0.3           # T: compatibility modifier
-    threshold_min: float = 0.3            # J: floor of the steered δt
-    survival_threshold: float = 0.2       # T: top fraction of a species that breeds
-    dropoff_age: int = 15                 # T: generations without improvement before drop-off
-    population_dropoff_age: int | None = None  # C++ delta coding (None: off; see stanley2002)
-    elitism_min_size: int = 5             # J: champion copied when the species is larger
-    elitism_by: str = "members"           # J: species size in members ("offspring": C++)
-    mutate_only_prob: float = 0.25        # J/A: offspring by mutation without crossover
-    mate_only_prob: float = 0.2           # J/A: crossover offspring left unmutated
-    interspecies_prob: float = 0.05       # T: mate taken from another species
-    mate_multipoint_prob: float = 0.2     # T: random-pick crossover (else weights averaged)
-    keep_disabled_prob: float = 0.75      # J: gene disabled in a parent stays disabled
-    picked_enabled: bool = False          # J: (C++: a random pick keeps the picked flag too)
-    add_node_prob: float = 0.2            # T
-    split_choice: str = "uniform"         # H3: link split by add-node ("oldest": NEAT C++)
-    add_link_prob: float = 0.2            # A (H3)
-    add_sensor_prob: float = 0.2          # T
-    recurrent_link_prob: float = 0.05     # T: an add-link attempt looks for a recurrent link
-    structural_exclusive: bool = False    # H3: mutations applied together (C++: one of them)
-    toggle_enable_prob: float = 0.0       # J: a random gene's enabled flag flipped (off: T)
-    reenable_prob: float = 0.0            # J: the oldest disabled gene enabled (off: T)
-    weight_mutate_prob: float = 1.0       # H3: genomes whose weights are mutated
-    weight_gene_prob: float = 0.05        # T: genes mutated in such a genome
-    weight_replace_prob: float = 0.0      # H3: mutated genes replaced instead of perturbed
-    weight_scheme: str = "gene"           # H3: every gene alike ("cpp": NEAT C++'s scheme)
-    weight_noise: str = "cauchy"          # H3: "cauchy" or "uniform"
-    weight_power: float = 0.3             # H3: Cauchy scale (uniform: half-width)
-    weight_noise_cap: float | None = 1.0  # H3: Cauchy draws resampled beyond this
-    weight_clip: float | None = 1.0       # T: weight range [-1, 1] (None: unbounded)
-    slope: float = 4.9                    # H6/J: steepened sigmoid 1/(1+exp(-4.9x))
-
-    def __post_init__(self) -> None:
-        owner = "NEATConfig"
-        for name in ("num_inputs", "num_outputs", "dropoff_age"):
-            check_int(owner, name, getattr(self, name))
-        check_int(owner, "pop_size", self.pop_size, 2)
-        check_int(owner, "elitism_min_size", self.elitism_min_size, 0)
-        for name in ("initial_sensors", "target_species", "population_dropoff_age"):
-            if getattr(self, name) is not None:
-                check_int(owner, name, getattr(self, name))
-        if self.initial_sensors is not None:
-            require(self.initial_sensors <= self.num_inputs, owner, "initial_sensors",
-                    self.initial_sensors, f"at most num_inputs ({self.num_inputs})")
-        for name in _PROBABILITIES:
-            check_probability(owner, name, getattr(self, name))
-        for name in ("initial_weight_range", "excess_coeff", "disjoint_coeff", "weight_coeff",
-                     "threshold_step", "threshold_min", "weight_power", "slope"):
-            value = getattr(self, name)
-            require(is_finite(value) and value >= 0.0, owner, name, value, "a finite number >= 0")
-        check_positive(owner, "compatibility_threshold", self.compatibility_threshold)
-        check_choice(owner, "split_choice", self.split_choice, ("uniform", "oldest"))
-        check_choice(owner, "weight_noise", self.weight_noise, ("cauchy", "uniform"))
-        check_choice(owner, "weight_scheme", self.weight_scheme, WEIGHT_SCHEMES)
-        check_choice(owner, "elitism_by", self.elitism_by, ("members", "offspring"))
-        if self.weight_noise == "cauchy":
-            require(is_real(self.weight_noise_cap) and self.weight_noise_cap > 0.0, owner,
-                    "weight_noise_cap", self.weight_noise_cap, "a number > 0 for Cauchy noise")
-            require(self.weight_power > 0.0, owner, "weight_power", self.weight_power,
-                    "> 0 for Cauchy noise")
-        require(self.weight_clip is None or (is_real(self.weight_clip) and self.weight_clip > 0),
-                owner, "weight_clip", self.weight_clip, "None or a number > 0")
-        for name in ("structural_exclusive", "picked_enabled"):
-            check_bool(owner, name, getattr(self, name))
-
-    @classmethod
-    def paper(cls, num_inputs: int = 22, num_outputs: int = 3) -> NEATConfig:
-        """The seed paper's NEAT (Table III and decisions H1-H7)."""
-        return cls(num_inputs=num_inputs, num_outputs=num_outputs)
-
-    @classmethod
-    def stanley2002(cls, num_inputs: int, num_outputs: int) -> NEATConfig:
-        """Stanley & Miikkulainen 2002 (XOR, pole balancing) and its NEAT C++ ``xor.ne``."""
-        return cls(
-            num_inputs=num_inputs, num_outputs=num_outputs, pop_size=150,
-            initial_sensors=None,              # every input and the bias fully connected
-            excess_coeff=1.0, disjoint_coeff=1.0, weight_coeff=0.4,
-            compatibility_threshold=3.0, target_species=None,
-            population_dropoff_age=20,         # C++: dropoff_age + 5, top two species breed
-            interspecies_prob=0.001,
-            mate_multipoint_prob=0.6,          # C++ xor.ne: multipoint 0.6, average 0.4
-            picked_enabled=True,               # C++ mate_multipoint copies the picked gene
-            add_node_prob=0.03, add_link_prob=0.05, add_sensor_prob=0.0,
-            split_choice="oldest",             # C++ mutate_add_node
-            recurrent_link_prob=0.0,           # C++ xor.ne: recur_only_prob 0
-            structural_exclusive=True,         # C++: add node, else add link, else weights
-            weight_mutate_prob=0.8, weight_gene_prob=1.0, weight_replace_prob=0.1,
-            weight_noise="uniform", weight_power=2.5,  # C++ xor.ne: weight_mut_power 2.5
-            weight_noise_cap=None, weight_clip=8.0,  # C++: weights capped at ±8
-        )
-
-    @classmethod
-    def stanley2002_dpv(cls, num_inputs: int = 6, num_outputs: int = 1) -> NEATConfig:
-        """Double pole balancing with velocities: :meth:`stanley2002` with the two values in
-        which NEAT C++'s Markovian pole-balancing parameters differ from its XOR ones (as
-        goNEAT's copy ``pole2_markov.neat`` lists them): weight-mutation probability 0.9 (the
-        paper's text says 80 %) and recurrent links 0.2 of the add-link attempts."""
-        return replace(cls.stanley2002(num_inputs, num_outputs), weight_mutate_prob=0.9,
-                       recurrent_link_prob=0.2)
-
-    @classmethod
-    def stanley2002_dpnv(cls, num_inputs: int = 3, num_outputs: int = 1) -> NEATConfig:
-        """Double pole balancing without velocities: the paper's population 1,000, c3 = 3.0,
-        δt = 4.0 and add-link 0.3, the rest from NEAT C++'s ``p2nv.ne`` (as goNEAT's copy
-        ``p2nv.neat`` lists it): weight power 1.8, survival 0.4, add-node 0.01, recurrent
-        links 0.2 of the add-link attempts, toggle-enable 0.1, re-enable 0.05."""
-        return replace(
-            cls.stanley2002(num_inputs, num_outputs), pop_size=1000,
-            weight_coeff=3.0, compatibility_threshold=4.0,   # 2002 text and p2nv.ne
-            add_link_prob=0.3,                               # 2002 text and p2nv.ne
-            weight_power=1.8,                                # weight_mut_power 1.8
-            survival_threshold=0.4,                          # survival_thresh 0.4
-            add_node_prob=0.01,                              # mutate_add_node_prob 0.01
-            recurrent_link_prob=0.2,                         # recur_only_prob 0.2
-            toggle_enable_prob=0.1,                          # mutate_toggle_enable_prob 0.1
-            reenable_prob=0.05,                              # mutate_gene_reenable_prob 0.05
-        )
-
-
-@dataclass
-class Species:
-    """A species: its representative for speciation and its improvement record."""
-
-    id: int
-    representative: Genome
-    best_fitness: float = -math.inf
-    last_improved: int = 0  # generation of the last improvement (or of the founding)
 
 
 class NEAT(Strategy):
@@ -394,7 +234,7 @@ class NEAT(Strategy):
         decided by row ``k`` of one block of uniforms (an elite's row goes unused)."""
         cfg, pop = self.cfg, self._population
         rng = UniformBuffer(self._rng)
-        width = 12 if cfg.toggle_enable_prob or cfg.reenable_prob else 10
+        width = len(Draw) if cfg.toggle_enable_prob or cfg.reenable_prob else Draw.TOGGLE
         total = int(counts.sum())
         u = rng.random(width * total).reshape(-1, width)
         sizes = np.array([m.shape[0] for m in members], np.int64)
@@ -413,50 +253,49 @@ class NEAT(Strategy):
             return children
         rows = u[slots]
         if delta:
-            perturb = (rows[:, 9] < 0.8) | (cfg.add_link_prob == 0.0)
-            plan = (champions[species], np.full(slots.shape[0], -1, np.int64),
-                    np.zeros(slots.shape[0], np.int64), np.zeros(slots.shape[0], np.bool_),
-                    perturb, [() if p else ("link",) for p in perturb.tolist()])
+            perturb = (rows[:, Draw.WEIGHTS] < 0.8) | (cfg.add_link_prob == 0.0)
+            plan = Plan(champions[species], np.full(slots.shape[0], -1, np.int64),
+                        np.zeros(slots.shape[0], np.int64), np.zeros(slots.shape[0], np.bool_),
+                        perturb, [() if p else ("link",) for p in perturb.tolist()])
         else:
             plan = self._plan(f, members, sizes, champions, species, rows)
-        for slot, ops, g in zip(slots.tolist(), plan[5], self._breed(*plan[:5], rng),
-                                strict=True):
+        bred_genomes = self._breed(plan.mom, plan.dad, plan.better, plan.average, plan.perturb,
+                                   rng)
+        for slot, ops, g in zip(slots.tolist(), plan.ops, bred_genomes, strict=True):
             children[slot] = self._grow(g, ops, rng) if ops else g
         return children
 
     def _plan(self, f: np.ndarray, members: list[np.ndarray], sizes: np.ndarray,
-              champions: np.ndarray, species: np.ndarray, u: np.ndarray) -> tuple:
-        """``(mom, dad or -1, better, average, perturb weights, other mutations)`` of the
-        children of species ``species [n]``, decided by their rows of uniforms ``u [n, 10]``
-        (12 with the enable mutations): mutation only (``u0``), else a mate from another
-        species (``u2``, its champion) or the pool (``u3``); mom from the pool (``u1``); weights
-        averaged (``u4``); left unmutated (``u5``); add node, sensor, link, weights (``u6`` ..
-        ``u9``); toggle, re-enable (``u10``, ``u11``)."""
+              champions: np.ndarray, species: np.ndarray, u: np.ndarray) -> Plan:
+        """The :class:`Plan` of the children of species ``species [n]``, decided by their rows
+        of uniforms ``u [n, 10]`` (12 with the enable mutations), one column per
+        :class:`Draw`."""
         cfg, pop = self.cfg, self._population
         n_pool = survivors(sizes, cfg.survival_threshold)
         pools = np.concatenate([m[:k] for m, k in zip(members, n_pool.tolist(), strict=True)])
         pool_start = np.cumsum(n_pool) - n_pool
         pool, start = n_pool[species], pool_start[species]
-        mom = pools[start + (u[:, 1] * pool).astype(np.int64)]
-        cross = ~((u[:, 0] < cfg.mutate_only_prob) | (pool == 1))
-        other = (u[:, 3] * (len(members) - 1)).astype(np.int64)
+        mom = pools[start + (u[:, Draw.MOM] * pool).astype(np.int64)]
+        cross = ~((u[:, Draw.MUTATE_ONLY] < cfg.mutate_only_prob) | (pool == 1))
+        other = (u[:, Draw.MATE] * (len(members) - 1)).astype(np.int64)
         outside = champions[other + (other >= species)] if len(members) > 1 else mom
-        inside = pools[start + (u[:, 3] * pool).astype(np.int64)]
-        away = (u[:, 2] < cfg.interspecies_prob) & (len(members) > 1)
+        inside = pools[start + (u[:, Draw.MATE] * pool).astype(np.int64)]
+        away = (u[:, Draw.INTERSPECIES] < cfg.interspecies_prob) & (len(members) > 1)
         dad = np.where(cross, np.where(away, outside, inside), -1)
         mate = np.where(cross, dad, mom)
         better = np.where(cross, np.sign(f[mom] - f[mate]).astype(np.int64), 0)
-        average = cross & (u[:, 4] >= cfg.mate_multipoint_prob)
-        mutate = ~cross | (u[:, 5] >= cfg.mate_only_prob) | (mom == dad)
+        average = cross & (u[:, Draw.AVERAGE] >= cfg.mate_multipoint_prob)
+        mutate = ~cross | (u[:, Draw.UNMUTATED] >= cfg.mate_only_prob) | (mom == dad)
         for k in np.flatnonzero(~mutate).tolist():   # identical parents always mutate (C++)
             mutate[k] = compatibility(pop[mom[k]], pop[dad[k]], cfg.excess_coeff,
                                       cfg.disjoint_coeff, cfg.weight_coeff) == 0.0
         names = ["node", "sensor", "link", "toggle", "reenable"]
         probs = [cfg.add_node_prob, cfg.add_sensor_prob, cfg.add_link_prob,
                  cfg.toggle_enable_prob, cfg.reenable_prob]
+        columns = (Draw.ADD_NODE, Draw.ADD_SENSOR, Draw.ADD_LINK, Draw.TOGGLE, Draw.REENABLE)
         hit = {op: mutate & (u[:, col] < p) for op, col, p in zip(
-            names, (6, 7, 8, 10, 11), probs, strict=True) if col < u.shape[1]}
-        weights = mutate & (u[:, 9] < cfg.weight_mutate_prob)
+            names, columns, probs, strict=True) if col < u.shape[1]}
+        weights = mutate & (u[:, Draw.WEIGHTS] < cfg.weight_mutate_prob)
         if cfg.structural_exclusive:  # NEAT C++: add node, else add sensor, else add link,
             taken = np.zeros(mom.shape[0], np.bool_)   # else weights, toggle and re-enable
             for op in ("node", "sensor", "link"):
@@ -470,7 +309,7 @@ class NEAT(Strategy):
         ops: list[tuple[str, ...]] = [()] * mom.shape[0]
         for k in np.flatnonzero(np.any([hit[op] for op in order], axis=0)).tolist():
             ops[k] = tuple(op for op in order if hit[op][k])
-        return mom, dad, better, average, weights, ops
+        return Plan(mom, dad, better, average, weights, ops)
 
     def _breed(self, mom: np.ndarray, dad: np.ndarray, better: np.ndarray, average: np.ndarray,
                perturb: np.ndarray, rng: UniformBuffer) -> list[Genome]:
@@ -599,213 +438,3 @@ class NEAT(Strategy):
             raise InputError("NEAT state: species_of does not match the population")
         self._candidates = None
         return self
-
-
-class PhenotypeCache:
-    """The networks of genomes as one :class:`GraphNets` batch, packed once per topology.
-
-    A genome's packed network depends on its weights only through ``in_w``: the evaluation
-    order and the link layout are those of its topology, the set of its enabled innovation
-    numbers (each number always names the same link). A new topology is laid out once by
-    :func:`topology_layout` (compiled, the layout of :meth:`GraphNets.from_specs`), which also
-    maps its enabled genes to their link slots; every later genome of that topology only
-    scatters its weights. Topologies absent from the last batch are forgotten.
-    """
-
-    def __init__(self, num_inputs: int, num_outputs: int, slope: float) -> None:
-        self.num_inputs, self.num_outputs, self.slope = num_inputs, num_outputs, slope
-        self._layouts: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
-
-    def nets(self, genomes: list[Genome],
-             packed: dict[str, np.ndarray] | None = None) -> GraphNets:
-        """The batch that ``GraphNets.from_specs([g.spec() for g in genomes])`` would give
-        (``packed`` is ``pack(genomes)`` when the caller has it already)."""
-        packed = pack(genomes) if packed is None else packed
-        on = packed["enabled"]
-        bounds = np.concatenate([[0], np.cumsum(on)])[packed["start"]]  # enabled genes
-        innov_on = packed["innov"][on]
-        keys = [innov_on[a:b].tobytes() for a, b in zip(bounds[:-1].tolist(), bounds[1:].tolist(),
-                                                       strict=True)]
-        used: dict[bytes, int] = {}
-        layouts = []
-        topo = np.empty(len(genomes), np.int64)
-        for k, key in enumerate(keys):
-            if key not in used:
-                used[key] = len(layouts)
-                layout = self._layouts.get(key)
-                if layout is None:
-                    g = genomes[k]
-                    layout = topology_layout(g.src[g.enabled], g.dst[g.enabled],
-                                             self.num_inputs, self.num_outputs)
-                layouts.append(layout)
-            topo[k] = used[key]
-        self._layouts = {key: layouts[t] for key, t in used.items()}
-        flat = [np.concatenate([lay[i] for lay in layouts]) for i in range(4)]
-        starts = [np.concatenate([[0], np.cumsum([lay[i].shape[0] for lay in layouts])])
-                  for i in (0, 2)]
-        order, n_compute, in_start, in_src, in_w = assemble(
-            topo, flat[0], starts[0], flat[1], flat[2], starts[1], flat[3], packed["weight"][on],
-            bounds)
-        n_slots = self.num_inputs + 1 + int(n_compute.max())
-        return GraphNets(self.num_inputs, self.num_outputs, order, n_compute, in_start, in_src,
-                         in_w, n_slots, self.slope)
-
-
-@numba.njit(cache=True)
-def assemble(topo, order, order_start, in_start, in_src, link_start, slot, weight, weight_start):
-    """A batch's padded arrays ``(order, n_compute, in_start, in_src, in_w)`` from the
-    layouts of its topologies, concatenated (topology t: ``order_start[t] ..`` of ``order``,
-    ``order_start[t] + t ..`` of ``in_start``, ``link_start[t] ..`` of ``in_src`` and ``slot``),
-    ``topo [n]`` the topology of each network and ``weight`` its enabled weights in gene order
-    (network k: ``weight_start[k] .. weight_start[k + 1]``)."""
-    n = topo.shape[0]
-    c_max, l_max = 1, 1
-    for k in range(n):
-        t = topo[k]
-        c_max = max(c_max, order_start[t + 1] - order_start[t])
-        l_max = max(l_max, link_start[t + 1] - link_start[t])
-    out_order = np.zeros((n, c_max), np.int32)
-    n_compute = np.zeros(n, np.int32)
-    out_start = np.zeros((n, c_max + 1), np.int32)
-    out_src = np.zeros((n, l_max), np.int32)
-    out_w = np.zeros((n, l_max))
-    for k in range(n):
-        t = topo[k]
-        o0, c = order_start[t], order_start[t + 1] - order_start[t]
-        l0, m = link_start[t], link_start[t + 1] - link_start[t]
-        n_compute[k] = c
-        out_order[k, :c] = order[o0:o0 + c]
-        out_start[k, :c + 1] = in_start[o0 + t:o0 + t + c + 1]
-        out_start[k, c + 1:] = m
-        out_src[k, :m] = in_src[l0:l0 + m]
-        w0 = weight_start[k]
-        for e in range(m):
-            out_w[k, slot[l0 + e]] = weight[w0 + e]
-    return out_order, n_compute, out_start, out_src, out_w
-
-
-@numba.njit(cache=True)
-def topology_layout(src, dst, n_inputs, n_outputs):
-    """The layout that :meth:`GraphNets.from_specs` gives the network of links ``src -> dst``
-    (node ids): ``(order [C], in_start [C + 1], in_src [L], slot [L])``, slot ``e`` being the
-    place of link ``e`` in ``in_src``.
-
-    As there: hidden ids take the slots after the outputs in increasing order; each node's
-    links are ordered by source slot; the evaluation order is Kahn's algorithm over the links
-    between compute nodes (self-loops aside) taking the smallest ready slot first, and when a
-    cycle leaves none ready, releasing the smallest slot not yet placed
-    (:func:`conevo.networks.graph.evaluation_order`).
-    """
-    first = n_inputs + 1
-    first_hidden = first + n_outputs
-    n = src.shape[0]
-    ends = np.concatenate((src, dst))
-    hidden = np.unique(ends[ends >= first_hidden])
-    n_compute = n_outputs + hidden.shape[0]
-    s_slot = np.empty(n, np.int64)
-    d_slot = np.empty(n, np.int64)
-    for e in range(n):
-        s_slot[e] = src[e] if src[e] < first_hidden else \
-            first_hidden + np.searchsorted(hidden, src[e])
-        d_slot[e] = dst[e] if dst[e] < first_hidden else \
-            first_hidden + np.searchsorted(hidden, dst[e])
-    indeg = np.zeros(n_compute, np.int64)
-    for e in range(n):
-        if s_slot[e] >= first and s_slot[e] != d_slot[e]:
-            indeg[d_slot[e] - first] += 1
-    done = np.zeros(n_compute, np.bool_)
-    order = np.empty(n_compute, np.int32)
-    for placed in range(n_compute):
-        c = -1
-        for k in range(n_compute):
-            if not done[k] and indeg[k] == 0:
-                c = k
-                break
-        if c < 0:  # a cycle: its smallest slot goes first, its back links read the past
-            for k in range(n_compute):
-                if not done[k]:
-                    c = k
-                    break
-        done[c] = True
-        order[placed] = first + c
-        for e in range(n):
-            d = d_slot[e] - first
-            if s_slot[e] == first + c and d != c and not done[d]:
-                indeg[d] -= 1
-    key = s_slot * (first_hidden + hidden.shape[0]) + d_slot
-    by_source = np.argsort(key, kind="mergesort")
-    in_start = np.empty(n_compute + 1, np.int32)
-    in_src = np.empty(n, np.int32)
-    slot = np.empty(n, np.int64)
-    pos = 0
-    for placed in range(n_compute):
-        in_start[placed] = pos
-        for e in by_source:
-            if d_slot[e] == order[placed]:
-                in_src[pos] = s_slot[e]
-                slot[e] = pos
-                pos += 1
-    in_start[n_compute] = pos
-    return order, in_start, in_src, slot
-
-
-# --- speciation and reproduction, pure ---------------------------------------------------------
-
-def speciate(genomes: list[Genome], reps: list[Genome], c_excess: float, c_disjoint: float,
-             c_weight: float, threshold: float,
-             packed: dict[str, np.ndarray] | None = None) -> np.ndarray:
-    """Species index of each genome: the first representative with δ < threshold, in order;
-    a genome that fits none founds species ``len(reps), len(reps)+1, ...`` and represents it.
-    ``packed`` is ``pack(genomes)`` when the caller has it already.
-    """
-    g = pack(genomes, ("innov", "weight")) if packed is None else packed
-    r = pack(reps, ("innov", "weight"))
-    start = np.concatenate([r["start"], g["start"][1:] + r["start"][-1]])
-    return assign_species(np.concatenate([r["innov"], g["innov"]]),
-                          np.concatenate([r["weight"], g["weight"]]), start,
-                          np.arange(len(reps), dtype=np.int64), c_excess, c_disjoint, c_weight,
-                          threshold)
-
-
-def steer_threshold(threshold: float, n_species: int, target: int, step: float,
-                    floor: float) -> float:
-    """JAIR's dynamic δt: raise it when there are too many species, lower it when too few."""
-    if n_species > target:
-        return threshold + step
-    if n_species < target:
-        return max(threshold - step, floor)
-    return threshold
-
-
-def eligible_species(last_improved: np.ndarray, generation: int, dropoff_age: int,
-                     champion_species: int) -> np.ndarray:
-    """Species allowed to breed: those that improved in the last ``dropoff_age`` generations,
-    and the one holding the generation's champion (decisions H5)."""
-    eligible = generation - np.asarray(last_improved) < dropoff_age
-    eligible[champion_species] = True
-    return eligible
-
-
-def offspring_counts(mean_fitness: np.ndarray, eligible: np.ndarray, total: int) -> np.ndarray:
-    """Offspring per species, proportional to the mean fitness of the eligible species.
-
-    A species' summed shared fitness is its mean fitness (each member's fitness divided by the
-    species size). Counts are rounded by largest remainder (ties to the earlier species) so
-    they add up to ``total``; if no eligible species has fitness above zero, they share by count.
-    """
-    share = np.where(eligible, np.asarray(mean_fitness, np.float64), 0.0)
-    if share.sum() <= 0.0:
-        share = np.asarray(eligible, np.float64)
-    if share.sum() <= 0.0:
-        share = np.ones(share.shape[0])
-    exact = share / share.sum() * total
-    counts = np.floor(exact).astype(np.int64)
-    rest = total - int(counts.sum())
-    counts[np.argsort(-(exact - counts), kind="stable")[:rest]] += 1
-    return counts
-
-
-def survivors(sizes: np.ndarray, threshold: float) -> np.ndarray:
-    """Parents kept in species of ``sizes`` members: floor(threshold·size) + 1, as NEAT C++."""
-    sizes = np.asarray(sizes, np.int64)
-    return np.minimum(sizes, np.floor(threshold * sizes).astype(np.int64) + 1)

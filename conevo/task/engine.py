@@ -708,6 +708,7 @@ def _simulate(task, env, nets, trials, out, shapes):
     ``shapes`` holds the shape of the network's working memory and the number of inputs.
     """
     team, robots, blocks, keys = trials
+    # Outcome.arrays(), in the order of outcome.LAYOUT
     (fitness, reward, shaping, team_fitness, grips, switches, hold_steps, connections,
      connect_time, connect_required, connect_holders, co_hold_steps, cooperative_reward,
      robot_coop, evaluations, steps) = out
@@ -762,10 +763,7 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
     out = empty_outcome(trials.n_trials, trials.lifetimes, trials.slots, len(env.schema),
                         trials.n_robots)
     tables = rule_tables(env, params.build_mode)
-    arrays = (out.fitness, out.reward, out.shaping, out.team_fitness, out.grips, out.switches,
-              out.hold_steps, out.connections, out.connect_time, out.connect_required,
-              out.connect_holders, out.co_hold_steps, out.cooperative_reward,
-              out.robot_cooperative_joins, out.evaluations, out.steps)
+    arrays = out.arrays()
     if isinstance(nets, DenseNets):
         if nets.has_context:
             raise InputError("the task runs dense networks without a context layer")

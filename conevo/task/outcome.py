@@ -64,25 +64,37 @@ class Outcome:
         """``[T, L, 3]`` joins that required 1, 2 and 3 robots."""
         return np.stack([(self.connect_required == k).sum(axis=2) for k in (1, 2, 3)], axis=2)
 
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The result arrays an engine fills, in :data:`LAYOUT`'s order (every field but
+        ``n_robots``): what a compiled kernel, which takes no dataclass, is given."""
+        return tuple(getattr(self, name) for name in LAYOUT)
+
     def equal(self, other: Outcome) -> list[str]:
         """Names of the fields that differ from ``other`` (empty when identical bit for bit)."""
         return [f.name for f in fields(self)
                 if not np.array_equal(getattr(self, f.name), getattr(other, f.name))]
 
 
+#: How an engine's zeroed result arrays are shaped and filled, field by field in the order of
+#: :class:`Outcome` (the order an engine's compiled kernel takes them in, :meth:`Outcome.arrays`):
+#: the axes (``t`` trials, ``l`` lifetimes, ``r`` robot slots, ``n`` schema length, ``3`` block
+#: types), the dtype and the value.
+LAYOUT: dict[str, tuple[str, type, float]] = {
+    "fitness": ("tlr", np.float64, 0), "reward": ("tlr", np.float64, 0),
+    "shaping": ("tlr", np.float64, 0), "team_fitness": ("tl", np.float64, 0),
+    "grips": ("tlr3", np.int64, 0), "switches": ("tlr", np.int64, 0),
+    "hold_steps": ("tlr3", np.int64, 0), "connections": ("tl", np.int64, 0),
+    "connect_time": ("tln", np.int64, -1), "connect_required": ("tln", np.int64, 0),
+    "connect_holders": ("tln", np.int64, 0), "co_hold_steps": ("tl", np.int64, 0),
+    "cooperative_reward": ("tl", np.float64, 0), "robot_cooperative_joins": ("tlr", np.int64, 0),
+    "evaluations": ("tl", np.int64, 0), "steps": ("tl", np.int64, 0),
+}
+
+
 def empty_outcome(trials: int, lifetimes: int, robots: int, length: int,
                   n_robots: np.ndarray) -> Outcome:
-    """Zeroed result arrays for an engine to fill."""
-    tl, tlr = (trials, lifetimes), (trials, lifetimes, robots)
-    return Outcome(
-        fitness=np.zeros(tlr), reward=np.zeros(tlr), shaping=np.zeros(tlr),
-        team_fitness=np.zeros(tl), grips=np.zeros(tlr + (3,), np.int64),
-        switches=np.zeros(tlr, np.int64), hold_steps=np.zeros(tlr + (3,), np.int64),
-        connections=np.zeros(tl, np.int64),
-        connect_time=np.full(tl + (length,), -1, np.int64),
-        connect_required=np.zeros(tl + (length,), np.int64),
-        connect_holders=np.zeros(tl + (length,), np.int64),
-        co_hold_steps=np.zeros(tl, np.int64), cooperative_reward=np.zeros(tl),
-        robot_cooperative_joins=np.zeros(tlr, np.int64), evaluations=np.zeros(tl, np.int64),
-        steps=np.zeros(tl, np.int64), n_robots=np.asarray(n_robots, np.int64).copy(),
-    )
+    """Zeroed result arrays for an engine to fill (:data:`LAYOUT`)."""
+    size = {"t": trials, "l": lifetimes, "r": robots, "n": length, "3": 3}
+    return Outcome(**{name: np.full(tuple(size[a] for a in axes), value, dtype)
+                      for name, (axes, dtype, value) in LAYOUT.items()},
+                   n_robots=np.asarray(n_robots, np.int64).copy())

@@ -9,16 +9,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from conevo.algorithms.neat import (
-    NEAT,
-    NEATConfig,
-    PhenotypeCache,
-    eligible_species,
-    offspring_counts,
-    speciate,
-    steer_threshold,
-    survivors,
-)
+from conevo.algorithms.neat import NEAT
+from conevo.algorithms.neat_config import NEATConfig
 from conevo.algorithms.neat_genome import (
     Innovations,
     UniformBuffer,
@@ -35,6 +27,9 @@ from conevo.algorithms.neat_genome import (
     split_candidate,
     toggle_enable,
 )
+from conevo.algorithms.neat_phenotype import PhenotypeCache
+from conevo.algorithms.neat_reproduction import offspring_counts, survivors
+from conevo.algorithms.neat_species import eligible_species, speciate, steer_threshold
 from conevo.networks import GraphNets
 
 
