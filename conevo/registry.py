@@ -1,17 +1,18 @@
 """The methods conevo compares: one :class:`MethodSpec` each, registered here by name.
 
-A method is its join to the task (a subclass of
-:class:`conevo.experiments.methods.Method`: its profile section's keys, its configuration
-class, how it builds and restores its strategy, its teams, its credit and its memory cost)
-and what every layer reads of it without importing that join: the name that ``--method``,
-profile sections and file keys use, a seed id, and how the analysis draws it. The join is
-named by its import path and imported when a run needs it, so that the analysis, which reads
-files only, can list the methods without importing the task or the algorithms.
+A method is how it meets the task (a subclass of :class:`conevo.experiments.methods.Method`:
+its profile section's keys, its configuration class, how it builds and restores its strategy,
+its teams, its credit and its memory cost) and what every layer reads of it without importing
+that class: the name that ``--method``, profile sections and file keys use, a seed id, and how
+the analysis draws it. The class is named by its import path and imported when a run needs
+it, so that the analysis, which reads files only, can list the methods without importing the
+task or the algorithms.
 
-A new method is one file (its join) and one :func:`register` call. Its ``seed_id`` is the
-method's word in the entropy of its runs' seeds (:func:`conevo.experiments.study.run_seed`):
-fixed once, it never depends on the order methods are registered or listed in, and it must
-differ from every other method's (CONE-2's is 0 and NEAT's 1, the seeds of every study).
+A new method is one file (its ``Method`` subclass) and one :func:`register` call. Its
+``seed_id`` is the method's word in the entropy of its runs' seeds
+(:func:`conevo.experiments.study.run_seed`): fixed once, it never depends on the order methods
+are registered or listed in, and it must differ from every other method's (CONE-2's is 0 and
+NEAT's 1, the seeds of every study).
 """
 
 from __future__ import annotations
@@ -35,15 +36,15 @@ class MethodSpec:
     label: str
     #: Its colour in the figures.
     color: str
-    #: ``"module:Class"`` of its join (a :class:`conevo.experiments.methods.Method`).
-    join: str
+    #: ``"module:Class"`` of its :class:`conevo.experiments.methods.Method`.
+    method: str
     #: Whether its fittest teams are heterogeneous and get the homogeneous control (the same
     #: team with every robot given one controller, decisions I1).
     homogeneous_control: bool = False
 
-    def join_class(self) -> Any:
-        """The class of its join, imported now."""
-        module, _, name = self.join.partition(":")
+    def method_class(self) -> Any:
+        """Its :class:`~conevo.experiments.methods.Method` subclass, imported now."""
+        module, _, name = self.method.partition(":")
         return getattr(importlib.import_module(module), name)
 
 

@@ -100,7 +100,7 @@ def concrete_model(task: dict[str, Any]) -> dict[str, Any]:
 def profile_keys() -> dict[str, frozenset[str]]:
     """The keys each section of a profile takes: what a bare ``--set`` key is looked up in."""
     return {"run": frozenset(RUN_KEYS), "task": TASK_KEYS,
-            **{m: method_spec(m).join_class().keys() for m in method_names()}}
+            **{m: method_spec(m).method_class().keys() for m in method_names()}}
 
 
 def apply_overrides(profile: dict[str, Any], overrides: dict[str, Any]) -> dict[str, Any]:

@@ -248,4 +248,4 @@ class NeatMethod(Method):
 
 def make_method(cfg) -> Method:
     """The join for ``cfg.method``, as :mod:`conevo.registry` names it."""
-    return method_spec(cfg.method).join_class()(cfg)
+    return method_spec(cfg.method).method_class()(cfg)

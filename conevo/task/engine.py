@@ -710,7 +710,7 @@ def _simulate(task, env, nets, trials, out, shapes):
     team, robots, blocks, keys = trials
     # Outcome.arrays(), in the order of outcome.LAYOUT
     (fitness, reward, shaping, team_fitness, grips, switches, hold_steps, connections,
-     connect_time, connect_required, connect_holders, co_hold_steps, cooperative_reward,
+     connect_time, connect_required, connect_holders, co_hold_steps, cooperative_fitness,
      robot_coop, evaluations, steps) = out
     work_rows, work_cols, n_inputs = shapes
     btype = env[0]
@@ -747,7 +747,7 @@ def _simulate(task, env, nets, trials, out, shapes):
                     got += _reward(task, btype[b])
             team_fitness[trial, life] = got / task.r_max
             co_hold_steps[trial, life] = np.int64(tally[CO_HOLD])
-            cooperative_reward[trial, life] = tally[COOP_REWARD] / task.r_max
+            cooperative_fitness[trial, life] = tally[COOP_REWARD] / task.r_max
             evaluations[trial, life] = np.int64(tally[EVALUATIONS])
             for i in range(n):
                 fitness[trial, life, i] = robot_log[i, FITNESS] / task.r_max

@@ -32,7 +32,7 @@ class Outcome:
     connect_required: np.ndarray  # [T, L, n] robots the m-th connection required, 0 if none
     connect_holders: np.ndarray   # [T, L, n] robots holding its block when it joined, 0 if none
     co_hold_steps: np.ndarray     # [T, L] block-steps with >= 2 holders
-    cooperative_reward: np.ndarray  # [T, L] rewards of the cooperative joins / R_max
+    cooperative_fitness: np.ndarray  # [T, L] rewards of the cooperative joins / R_max
     robot_cooperative_joins: np.ndarray  # [T, L, R] cooperative joins each robot took part in
     evaluations: np.ndarray   # [T, L] robot-steps whose network inputs or state changed
     steps: np.ndarray         # [T, L] iterations run (a lifetime ends when the schema is done)
@@ -86,7 +86,7 @@ LAYOUT: dict[str, tuple[str, type, float]] = {
     "hold_steps": ("tlr3", np.int64, 0), "connections": ("tl", np.int64, 0),
     "connect_time": ("tln", np.int64, -1), "connect_required": ("tln", np.int64, 0),
     "connect_holders": ("tln", np.int64, 0), "co_hold_steps": ("tl", np.int64, 0),
-    "cooperative_reward": ("tl", np.float64, 0), "robot_cooperative_joins": ("tlr", np.int64, 0),
+    "cooperative_fitness": ("tl", np.float64, 0), "robot_cooperative_joins": ("tlr", np.int64, 0),
     "evaluations": ("tl", np.int64, 0), "steps": ("tl", np.int64, 0),
 }
 

@@ -360,7 +360,7 @@ class World:
         out.connect_required[:, life] = self.connect_required
         out.connect_holders[:, life] = self.connect_holders
         out.co_hold_steps[:, life] = self.co_hold_steps
-        out.cooperative_reward[:, life] = self.cooperative_reward / r_max
+        out.cooperative_fitness[:, life] = self.cooperative_reward / r_max
         out.robot_cooperative_joins[:, life] = self.robot_cooperative_joins
         out.steps[:, life] = self.steps
 

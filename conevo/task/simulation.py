@@ -86,7 +86,7 @@ def lifetime_summary(out: Outcome) -> dict[str, Any]:
         "cooperative_joins": out.cooperative_joins()[0].tolist(),
         "joins_by_robots_required": out.joins_by_robots_required()[0].tolist(),
         "co_hold_steps": out.co_hold_steps[0].tolist(),
-        "cooperative_fitness": out.cooperative_reward[0].tolist(),
+        "cooperative_fitness": out.cooperative_fitness[0].tolist(),
         "robot_cooperative_joins": out.robot_cooperative_joins[0].sum(axis=0).tolist(),
         "steps": out.steps[0].tolist(),
     }

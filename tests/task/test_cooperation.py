@@ -28,7 +28,7 @@ def test_a_two_robot_join_is_cooperative_and_the_one_robot_seed_is_not():
     assert out.cooperative_joins()[0, 0] == 1
     assert out.joins_by_robots_required()[0, 0].tolist() == [1, 1, 0]
     assert out.robot_cooperative_joins[0, 0].tolist() == [0, 1, 1, 0]
-    assert out.cooperative_reward[0, 0] == pytest.approx(5 / 55)   # env 10: R_max 55
+    assert out.cooperative_fitness[0, 0] == pytest.approx(5 / 55)   # env 10: R_max 55
     assert out.team_fitness[0, 0] == pytest.approx(15 / 55)
 
 
@@ -43,7 +43,7 @@ def test_a_seed_carried_by_two_robots_is_co_held_but_not_a_cooperative_join():
     out = outcome_of(w)
     assert w.connected[0, 5]
     assert out.connect_required[0, 0, 0] == 1 and out.connect_holders[0, 0, 0] == 2
-    assert out.cooperative_joins()[0, 0] == 0 and out.cooperative_reward[0, 0] == 0.0
+    assert out.cooperative_joins()[0, 0] == 0 and out.cooperative_fitness[0, 0] == 0.0
     assert out.robot_cooperative_joins[0, 0].tolist() == [0, 0]
     # co-held at the end of every step from the grip until the step it joined (which frees it)
     assert out.co_hold_steps[0, 0] == out.connect_time[0, 0, 0] - 1 > 0
