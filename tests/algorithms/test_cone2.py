@@ -49,6 +49,7 @@ def test_config_errors_name_the_field(kwargs, field):
         CONE2Config.paper(**kwargs)
 
 
+@pytest.mark.slow
 def test_team_assembly_shapes_and_rows():
     cone = CONE2(CONE2Config.paper(initial_populations=3, **SMALL), seed=1)
     cand = cone.ask()

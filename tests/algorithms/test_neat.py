@@ -331,6 +331,7 @@ def test_toggle_enable_never_cuts_a_source_off_and_reenable_takes_the_oldest():
     assert reenable(full) is full
 
 
+@pytest.mark.slow
 def test_enable_mutations_reach_the_children():
     cfg = replace(NEATConfig.stanley2002(2, 2), pop_size=40, mutate_only_prob=1.0,
                   weight_mutate_prob=0.0, add_node_prob=0.0, add_link_prob=0.0,
@@ -414,6 +415,7 @@ def test_survival_threshold_keeps_at_least_one_parent():
 
 # --- the strategy -----------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_candidates_carry_the_species_of_each_genome():
     s = NEAT(replace(NEATConfig.stanley2002(2, 1), pop_size=60, compatibility_threshold=0.5),
              seed=2)
@@ -477,6 +479,7 @@ def fingerprint(s: NEAT) -> dict:
     replace(NEATConfig.stanley2002(2, 1), pop_size=60, add_node_prob=0.2, add_link_prob=0.2),
     NEATConfig(num_inputs=2, num_outputs=1, pop_size=40, initial_sensors=1, target_species=4),
 ], ids=["stanley2002", "paper"])
+@pytest.mark.slow
 def test_same_seed_same_run_and_checkpoints_continue_exactly(cfg):
     a = NEAT(cfg, seed=11)
     trail_a = run_generations(a, 12)

@@ -133,6 +133,7 @@ def paper_like(root, coop=cooperating):
                            control=lambda e: 0.35 if e == 1 else 0.25, coop=coop)
 
 
+@pytest.mark.slow
 def test_a_study_like_the_paper_reproduces_every_claim(tmp_path):
     study = paper_like(tmp_path / "study")
     report = write_report(study, tmp_path / "report")
@@ -148,6 +149,7 @@ def test_a_study_like_the_paper_reproduces_every_claim(tmp_path):
     assert float(c1["p_value"]) < 0.05 and float(c1["ci_low"]) > 0
 
 
+@pytest.mark.slow
 def test_where_neither_method_cooperates_the_cooperation_claims_are_undecided(tmp_path):
     # CONE-2 far fitter than NEAT in envs 2-10, but only from solo joins: no verdict on C1
     study = paper_like(tmp_path / "study", coop=lambda env, method: 0.0)
@@ -171,6 +173,7 @@ def test_one_cooperating_method_is_enough_to_judge(tmp_path):
     assert "| 6 | CONE-2 | 5 | 1.80 (0.84) | 0.03 | 0.004 | yes |" in text
 
 
+@pytest.mark.slow
 def test_a_study_without_cooperation_records_is_reported_and_says_so(tmp_path, conevo):
     study = paper_like(tmp_path / "study", coop=lambda env, method: None)
     code, out, err = conevo("report", study, "--out", tmp_path / "report")
@@ -182,6 +185,7 @@ def test_a_study_without_cooperation_records_is_reported_and_says_so(tmp_path, c
 
 
 
+@pytest.mark.slow
 def test_neat_winning_everywhere_is_not_reproduced(tmp_path):
     study = synthetic_study(tmp_path / "study", cone2=lambda e: 0.2, neat=lambda e: 0.6,
                             control=lambda e: 0.2)
@@ -206,6 +210,7 @@ def test_missing_environments_make_a_claim_inconclusive(tmp_path):
     assert verdicts(text)["C1"] == [INCONCLUSIVE] and "4-10: not run" in text
 
 
+@pytest.mark.slow
 def test_the_report_of_a_smoke_study(tmp_path):
     from conevo.experiments.config import load_profile
     from conevo.experiments.executors import SerialExecutor
@@ -225,6 +230,7 @@ def test_the_report_of_a_smoke_study(tmp_path):
     assert "the scripted ceiling lies below the solo ceiling in environments 1-2" in text
 
 
+@pytest.mark.slow
 def test_a_damaged_input_writes_nothing(tmp_path):
     study = paper_like(tmp_path / "study")
     write_report(study, tmp_path / "report")
@@ -272,6 +278,7 @@ def test_the_paper_protocol_matches_the_paper_profile():
             assert profile[section].get(key, value) == value, label
 
 
+@pytest.mark.slow
 def test_the_report_names_the_settings_of_a_fair_comparison(tmp_path):
     study = paper_like(tmp_path / "study")
     record = json.loads((study / "study.json").read_text())
@@ -290,6 +297,7 @@ def test_the_report_names_the_settings_of_a_fair_comparison(tmp_path):
     assert "the best mean over 2 fresh lifetimes of each generation's best team" in fair
 
 
+@pytest.mark.slow
 def test_the_report_names_the_commit_that_wrote_it_and_those_of_the_runs(tmp_path):
     from conevo import __version__
     from conevo.source import git_commit
@@ -307,6 +315,7 @@ def test_the_report_names_the_commit_that_wrote_it_and_those_of_the_runs(tmp_pat
     assert "whose runs were computed at abc1234def (99 runs), fedcba9876 (1 run)." in text
 
 
+@pytest.mark.slow
 def test_each_method_is_tested_against_the_random_floor(tmp_path):
     study = synthetic_study(tmp_path / "study", cone2=lambda e: 0.3 if e == 6 else 0.01,
                             neat=lambda e: 0.4, control=lambda e: 0.0, runs=4)
@@ -320,6 +329,7 @@ def test_each_method_is_tested_against_the_random_floor(tmp_path):
                      text)
 
 
+@pytest.mark.slow
 def test_every_reference_line_of_figure_4_says_what_it_is(tmp_path):
     from conevo.analysis.figures import reference_labels, scripted_below_solo
 

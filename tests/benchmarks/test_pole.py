@@ -120,6 +120,7 @@ def by_hand_episode(force, max_steps):
     return steps, sum(window)
 
 
+@pytest.mark.slow
 def test_zero_networks_push_nothing_dense_and_graph_alike():
     dense = DenseLayout(4, 3, 1, context=True).assemble(np.zeros((2, 3, 8)))
     graph = GraphNets.from_specs([GraphSpec(3, 1, ())])

@@ -35,6 +35,7 @@ def motor_noise(command, out, folder):
     return config["task"]["motor_noise"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", ["motor_noise", "task.motor_noise"])
 @pytest.mark.parametrize("command", list(COMMANDS))
 def test_every_command_takes_a_task_option_bare_or_sectioned(command, key, conevo, tmp_path):

@@ -16,6 +16,7 @@ def test_envs_json(conevo):
     assert rows[5]["solo_ceiling"] == 10 / 75 and rows[0]["solo_ceiling"] == 1.0
 
 
+@pytest.mark.slow
 def test_simulate_json_reports_cooperation(conevo):
     code, out, _ = conevo("simulate", "--env", "6", "--controller", "scripted", "--epochs",
                           "1", "--json")
@@ -31,6 +32,7 @@ def test_simulate_json_reports_cooperation(conevo):
     assert result["team_fitness"] == 10 / 75 and result["cooperative_joins"] == [0]
 
 
+@pytest.mark.slow
 def test_a_reader_that_goes_away_is_no_error():
     # the pipe is closed before the command writes, as with `conevo envs --json | head -0`
     proc = subprocess.Popen(
@@ -41,6 +43,7 @@ def test_a_reader_that_goes_away_is_no_error():
     assert proc.wait() == 141 and "Traceback" not in err, err
 
 
+@pytest.mark.slow
 def test_simulate_scripted_json_and_gif(conevo, tmp_path):
     gif = tmp_path / "team.gif"
     code, out, _ = conevo("simulate", "--env", "1", "--controller", "scripted",

@@ -29,6 +29,7 @@ def test_each_fixture_is_the_population_it_says(name, method, generation, genome
     assert found == genomes
 
 
+@pytest.mark.slow
 def test_a_fixture_generation_is_timed_phase_by_phase(conevo):
     result = fixture_speed(FIXTURES / "x5-env06-cone2-gen300")
     assert result["generation"] == 301 and result["team_trials"] == 100

@@ -119,6 +119,7 @@ def rows_written(folder):
         return 0
 
 
+@pytest.mark.slow
 def test_sigkill_at_several_moments_then_resume_matches(tmp_path):
     whole = tmp_path / "whole"
     subprocess.run(evolve_cmd(whole), check=True, capture_output=True)

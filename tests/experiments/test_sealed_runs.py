@@ -44,6 +44,7 @@ def test_a_finished_run_is_sealed_and_resumes_without_work(finished, capsys):
     (lambda f: (f / "config.json").write_text((f / "config.json").read_text() + " "),
      "config.json"),
 ])
+@pytest.mark.slow
 def test_an_edited_run_is_named_and_refused(finished, edit, culprit):
     out, first = finished
     edit(out / "runs" / RUN)

@@ -13,6 +13,7 @@ from conevo.experiments.executors import (
 )
 from conevo.experiments.study import RESULT_COLUMNS, Study, read_results, run_seed
 from conevo.storage import without_seal
+from conevo.validation import InputError
 
 SEEDED = [c for c in RESULT_COLUMNS if c != "wall_s"]
 
@@ -33,6 +34,7 @@ class Refuse:
         return iter(())
 
 
+@pytest.mark.slow
 def test_serial_and_process_pool_give_the_same_results(tmp_path):
     serial = study(tmp_path / "serial").execute(SerialExecutor())
     pooled = study(tmp_path / "pool").execute(ProcessExecutor(2))
@@ -41,6 +43,7 @@ def test_serial_and_process_pool_give_the_same_results(tmp_path):
         ("1", "cone2", "0"), ("1", "cone2", "1"), ("1", "neat", "0")]
 
 
+@pytest.mark.slow
 def test_resume_skips_finished_runs(tmp_path):
     first = study(tmp_path).execute(SerialExecutor())
     again = study(tmp_path).execute(Refuse(), resume=True)
@@ -51,6 +54,7 @@ def test_resume_skips_finished_runs(tmp_path):
         study(tmp_path, runs=3).execute(SerialExecutor(), resume=True)
 
 
+@pytest.mark.slow
 def test_a_moved_study_resumes_where_it_lies(tmp_path, monkeypatch):
     first = study(tmp_path / "here", runs=1).execute(SerialExecutor())
     (tmp_path / "here").rename(tmp_path / "there")
@@ -112,6 +116,7 @@ def ray_local():
     ray.shutdown()
 
 
+@pytest.mark.slow
 def test_ray_gives_the_same_results_and_retries_a_failed_task(tmp_path, ray_local):
     serial = study(tmp_path / "serial").execute(SerialExecutor())
     on_ray = study(tmp_path / "ray").execute(ray_local)
@@ -128,9 +133,9 @@ def test_ray_gives_the_same_results_and_retries_a_failed_task(tmp_path, ray_loca
     assert marker.exists()
 
     def refused(item, shared):
-        raise ValueError(f"{item} is in use by another conevo process")
+        raise InputError(f"{item} is in use by another conevo process")
 
-    with pytest.raises(ValueError, match="^runs/x is in use by another conevo process$"):
+    with pytest.raises(InputError, match="^runs/x is in use by another conevo process$"):
         list(ray_local.run(refused, ["runs/x"], None))
 
 
@@ -164,6 +169,7 @@ def test_cooperation_is_recorded_in_every_file_of_a_run(tmp_path):
     assert ceiling["solo_team_fitness"] <= ceiling["solo_ceiling"]
 
 
+@pytest.mark.slow
 def test_runs_finished_by_an_older_conevo_resume_with_empty_cooperation(tmp_path):
     import json
 

@@ -164,6 +164,7 @@ STUDY_FILES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name, damage", TEAM_FILES, ids=[c[0] for c in TEAM_FILES])
 def test_a_damaged_team_file_is_named(name, damage, copy_of):
     folder = copy_of("neat")

@@ -75,6 +75,7 @@ def results(study):
     return without_clock(read_csv(study / "results.csv", ()))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["cone2", "neat"])
 @pytest.mark.parametrize("point", RUN_POINTS, ids=point_id)
 def test_a_run_killed_anywhere_resumes_exactly(point, method, finished, tmp_path, conevo):
@@ -85,6 +86,7 @@ def test_a_run_killed_anywhere_resumes_exactly(point, method, finished, tmp_path
     assert_same_run(tmp_path / "run", finished(method))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("point", STUDY_POINTS, ids=point_id)
 def test_a_study_killed_anywhere_resumes_exactly(point, study, tmp_path, conevo):
     reference, study = study, tmp_path / "study"
@@ -111,6 +113,7 @@ STORED_STUDY_POINTS = [("results.csv", 1, "renamed"), ("config.json", 2, "partia
                        ("homogeneous.json", 1, "partial")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", ["cone2", "neat"])
 @pytest.mark.parametrize("point", STORED_RUN_POINTS, ids=point_id)
 def test_a_killed_run_resumes_from_its_folder_alone(point, method, finished, tmp_path, conevo):
@@ -120,6 +123,7 @@ def test_a_killed_run_resumes_from_its_folder_alone(point, method, finished, tmp
     assert_same_run(tmp_path / "run", finished(method))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("point", STORED_STUDY_POINTS, ids=point_id)
 def test_a_killed_study_resumes_from_its_folder_alone(point, study, tmp_path, conevo):
     kill_at(point, ["study", *STUDY, "--out", tmp_path / "study"])

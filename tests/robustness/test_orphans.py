@@ -58,6 +58,7 @@ def assert_resumes_to_the_uninterrupted_results(conevo, argv, study, whole):
         without_clock(read_csv(whole / "results.csv", ()))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("settings", [
     ["generations=30", "team_trials_per_generation=40", "task.iterations=500"]])
 def test_workers_stop_with_their_killed_study(settings, tmp_path, conevo):
@@ -95,6 +96,7 @@ def session_members(session):
     return found
 
 
+@pytest.mark.slow
 def test_a_killed_ray_study_leaves_no_process_and_no_late_write(tmp_path, conevo):
     """``kill -9`` of ``study --ray local`` mid-run: its running tasks end with it and Ray's
     other processes within seconds (issue 35: agents lived on 30 s and a task wrote for 2.5 s),

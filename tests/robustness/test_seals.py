@@ -165,6 +165,7 @@ def test_an_edited_file_is_refused_by_every_reader(name, damage, command, culpri
         assert not (tmp_path / "ladder" / written).exists()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("control", ["controls/floor_env01.json", f"{CONE2}/homogeneous.json"])
 @pytest.mark.parametrize("how", ["edited", "unsealed"])
 def test_resume_evaluates_an_edited_control_again(control, how, study, tmp_path, conevo):

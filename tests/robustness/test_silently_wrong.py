@@ -170,6 +170,7 @@ CASES = {f.__name__: f for f in (
     deleted_team_in_a_study)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_no_result_is_silently_wrong(case, tmp_path, copy_of, finished, study, conevo):
     CASES[case](tmp_path, copy_of, finished, study, conevo)

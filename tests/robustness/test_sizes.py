@@ -43,6 +43,7 @@ CASES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv, culprit", CASES, ids=[c[1] for c in CASES])
 def test_what_cannot_fit_is_refused_before_it_starts(argv, culprit, tmp_path):
     out = tmp_path / "out"

@@ -9,6 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "engine_refcounts.py"
 
 
@@ -21,6 +23,7 @@ def _script():
     return module
 
 
+@pytest.mark.slow
 def test_per_step_functions_keep_no_reference_counts():
     done = subprocess.run([sys.executable, str(SCRIPT), "--check"], capture_output=True,
                           text=True, check=False, timeout=600)

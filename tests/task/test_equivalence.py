@@ -56,7 +56,8 @@ def check_same(params, env, nets, trials):
     return fast
 
 
-@pytest.mark.parametrize("env_id", range(1, 11))
+@pytest.mark.parametrize("env_id", [e if e in (1, 6) else pytest.param(e, marks=pytest.mark.slow)
+                                    for e in range(1, 11)])
 def test_engines_agree_in_every_environment(env_id):
     params = TaskParams(iterations=300)
     env = get_environment(env_id)
@@ -66,6 +67,7 @@ def test_engines_agree_in_every_environment(env_id):
     assert out.grips.sum() > 0 and out.hold_steps.sum() > 0  # the scenes were not idle
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("combo", [c for c in COMBOS if c != "literal"])
 @pytest.mark.parametrize("env_id", [1, 6, 10])
 def test_engines_agree_under_every_option_combination(combo, env_id):
@@ -101,6 +103,7 @@ def test_deep_graphs_have_nodes_that_reach_no_output():
     assert (live.in_start[:, -1] < nets.in_start[:, -1]).any()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("team", ["members", "clones", "champion"])
 @pytest.mark.parametrize("combo", ["literal", "readings"])
 @pytest.mark.parametrize("graphs", [random_graphs, deep_graphs])

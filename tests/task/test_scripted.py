@@ -11,6 +11,7 @@ from conevo.task.scripted import ScriptedTeam, run_scripted
 from conevo.task.trials import Trials
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("env_id", range(1, 11))
 def test_scripted_team_completes_every_environment(env_id):
     params = TaskParams()
@@ -33,6 +34,7 @@ def test_scripted_team_refuses_a_move_mode_it_cannot_steer():
         ScriptedTeam(world, np.random.default_rng(0))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("env_id", [1, 3, 5, 6, 10])
 def test_a_scripted_team_that_never_cooperates_stops_at_the_solo_ceiling(env_id):
     params = TaskParams(iterations=1500)
