@@ -24,10 +24,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from conevo.contract import COOPERATION_KEYS
 from conevo.storage import is_sealed
-
-#: Keys of ``final.json`` that every conevo has written since before it sealed finished runs.
-COOPERATION_KEYS = ("cooperative_joins", "co_hold_steps", "cooperative_fitness")
 
 
 def requirement(record: dict[str, Any], name: str) -> str | None:

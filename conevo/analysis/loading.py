@@ -27,9 +27,10 @@ from typing import Any
 
 import numpy as np
 
+from conevo.contract import COOPERATION_KEYS, load_record
 from conevo.registry import method_names, method_spec
-from conevo.seals import COOPERATION_KEYS, final_requirement, older_note, requirement
-from conevo.storage import check_seal, is_sealed, load_object, read_csv
+from conevo.seals import final_requirement, older_note, requirement
+from conevo.storage import check_seal, is_sealed, read_csv
 from conevo.validation import InputError
 
 #: Columns of ``results.csv`` the analysis reads.
@@ -116,7 +117,7 @@ def load_study(folder: str | Path) -> StudyResults:
         kind = (": it holds a report; give the study folder that conevo study or conevo "
                 "reproduce wrote" if (folder / "report.md").exists() else "")
         raise InputError(f"{folder} is not a study folder (no study.json){kind}")
-    record = load_object(study_path, ("profile", "seed", "runs"))
+    record = load_record(study_path, ("profile", "seed", "runs"))
     older = [] if check_seal(study_path, record) else ["study.json"]
     try:
         profile, seed = record["profile"], int(record["seed"])
@@ -233,9 +234,9 @@ def _check_unlisted(folder: Path, path: Path) -> None:
     if not final_path.exists():
         return
     try:
-        final = load_object(final_path)
+        final = load_record(final_path)
         check_seal(final_path, final, final_requirement(
-            final, load_object(folder / "config.json")))
+            final, load_record(folder / "config.json")))
     except ValueError:
         return  # damaged: not finished (a resume of the study recreates or redoes it)
     raise InputError(f"{path} does not list {folder.name}, which has finished: resume the "
@@ -247,8 +248,8 @@ def _load_run(folder: Path, key: tuple[int, str, int]) -> tuple[RunResult, dict[
     final_path = folder / "final.json"
     if not final_path.exists():
         raise InputError(f"{final_path} is missing but results.csv lists the run as finished")
-    final = load_object(final_path, FINAL_FIELDS)
-    record = load_object(folder / "config.json", ("config",))
+    final = load_record(final_path, FINAL_FIELDS)
+    record = load_record(folder / "config.json", ("config",))
     check_seal(final_path, final, final_requirement(final, record))
     if (final["env"], final["method"]) != key[:2]:
         raise InputError(f"{final_path} belongs to env {final['env']} {final['method']}, "
@@ -259,8 +260,8 @@ def _load_run(folder: Path, key: tuple[int, str, int]) -> tuple[RunResult, dict[
             _number(final, name, final_path)
     homogeneous = None
     path = folder / "homogeneous.json"
-    if key[1] == "cone2" and path.exists():
-        homogeneous = load_object(path, ("team_fitness",))
+    if method_spec(key[1]).homogeneous_control and path.exists():
+        homogeneous = load_record(path, ("team_fitness",))
         check_seal(path, homogeneous, requirement(record, "config.json"))
         _fitness(homogeneous, path)
     run = RunResult(env=key[0], method=key[1], run=key[2], folder=folder, final=final,
@@ -289,7 +290,7 @@ def _optional_controls(folder: Path, kind: str, envs: list[int], required: str |
     for env in envs:
         path = folder / f"{kind}_env{env:02d}.json"
         if path.exists():
-            found[env] = load_object(path, ("team_fitness",))
+            found[env] = load_record(path, ("team_fitness",))
             check_seal(path, found[env], required)
             _fitness(found[env], path, missing_ok=kind == "ceiling")
     return found

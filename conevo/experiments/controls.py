@@ -30,13 +30,14 @@ from typing import Any
 
 import numpy as np
 
+from conevo.contract import load_record, stamped
 from conevo.experiments.config import RunConfig, resolve
 from conevo.experiments.footprint import FLOOR_TEAMS
 from conevo.experiments.run import evaluate_team, outcome_summary, stream
 from conevo.experiments.teamfile import load_team
 from conevo.registry import method_spec
 from conevo.seals import requirement
-from conevo.storage import check_seal, is_sealed, load_object, save_json, sealed
+from conevo.storage import check_seal, is_sealed, save_json, sealed
 from conevo.task import engine
 from conevo.task.environments import get_environment
 from conevo.task.random_team import random_team_batch
@@ -58,19 +59,19 @@ def _once(path: Path, compute: Callable[[], dict[str, Any]], files: tuple[str, .
     is named and computed again (a control is seeded: the same values come back)."""
     if path.exists():
         try:
-            result = load_object(path, ("team_fitness",))
+            result = load_record(path, ("team_fitness",))
             check_seal(path, result, required)
             return result
         except ValueError as exc:
             sys.stderr.write(f"conevo: {exc}; evaluating it again\n")
-    result = sealed(compute(), path.parent, files)
+    result = sealed(stamped(compute()), path.parent, files)
     save_json(path, result)
     return result
 
 
 def homogeneous_control(cfg: RunConfig, run_folder: Path) -> dict[str, Any]:
     """The homogeneous re-run of one CONE-2 run's fittest team (written next to it)."""
-    record = load_object(run_folder / "config.json")
+    record = load_record(run_folder / "config.json")
 
     def compute() -> dict[str, Any]:
         team = load_team(run_folder / "fittest_team.npz")

@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from conevo import __version__
-from conevo.storage import check_seal, load_object, save_json, sealed
+from conevo.contract import load_record, stamped
+from conevo.storage import check_seal, save_json, sealed
 from conevo.validation import InputError
 
 #: How many differing options a refusal names before it counts the rest.
@@ -33,7 +34,7 @@ def read_record(folder: Path, name: str, what: str, keys: tuple[str, ...] = (),
     path = folder / name
     if not path.is_file():
         raise InputError(f"{folder} holds no {what} (no {name})")
-    record = load_object(path, keys)
+    record = load_record(path, keys)
     check_seal(path, record)
     version = record.get("version", __version__)
     if same_version and version != __version__:
@@ -53,8 +54,8 @@ def write_or_check(folder: Path, name: str, what: str, resume: bool, record: dic
         if not resume:
             raise InputError(f"{folder} already holds a {what}: use --resume, or another --out")
         refuse_changes(folder, what, stored_options(), options)
-        return load_object(path)
-    stored = sealed({**record, "version": __version__}, folder)
+        return load_record(path)
+    stored = sealed(stamped({**record, "version": __version__}), folder)
     save_json(path, stored)
     return stored
 

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from conevo import __version__
+from conevo.contract import FORMAT_KEY, load_record, stamped
 from conevo.experiments.checkpoints import checkpoint_path, good_checkpoints, save_state
 from conevo.experiments.config import RunConfig, apply_overrides, load_profile, resolve
 from conevo.experiments.fittest import REEVALUATION_STREAM, Reevaluated, compact_team
@@ -53,7 +54,6 @@ from conevo.storage import (
     atomic_write,
     check_seal,
     is_sealed,
-    load_object,
     output_folder,
     output_path,
     read_csv,
@@ -148,7 +148,7 @@ def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
     path = folder / "final.json"
     if not path.exists():
         raise InputError(f"{path} is missing")
-    final = load_object(path, FINAL_IDENTITY)
+    final = load_record(path, FINAL_IDENTITY)
     wrong = [k for k in FINAL_IDENTITY if final[k] != identity[k]]
     if wrong:
         raise InputError(f"{path} belongs to another run ({wrong[0]} {final[wrong[0]]!r}, "
@@ -161,7 +161,7 @@ def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
     if not config.exists():
         raise InputError(f"{config} is missing")
     try:
-        check_seal(path, final, final_requirement(final, load_object(config)))
+        check_seal(path, final, final_requirement(final, load_record(config)))
     except SealError as exc:
         if exc.path.name == "metrics.csv":
             raise StaleMetrics(str(exc), final) from None
@@ -288,8 +288,8 @@ class Run:
             raise InputError(f"{self.folder} holds files but no config.json ({stray[0]}): "
                              "give an empty or new folder")
         stack = software_stack()
-        save_json(config_path, sealed({**record, "git_commit": git_commit(), "stack": stack},
-                                      self.folder))
+        save_json(config_path, sealed(stamped({**record, "git_commit": git_commit(),
+                                               "stack": stack}), self.folder))
         return stack
 
     def execute(self, resume: bool = False,
@@ -458,11 +458,12 @@ class Run:
             final["reevaluation"] = fittest.summary()
         if expected is not None:
             changed = [k for k in sorted(set(final) | set(without_seal(expected)))
-                       if k not in CLOCK_COLUMNS and final.get(k) != expected.get(k)]
+                       if k not in (*CLOCK_COLUMNS, FORMAT_KEY)
+                       and final.get(k) != expected.get(k)]
             if changed:
                 raise InputError(f"{self.final_path}: redoing the run gave another "
                                  f"{changed[0]} than it holds, so it and fittest_team.npz are "
                                  "kept (is this another software stack?)")
         save_team(self.folder / "fittest_team.npz", nets, rows, cfg.task)
-        save_json(self.final_path, sealed(final, self.folder, SEALED_FILES))
+        save_json(self.final_path, sealed(stamped(final), self.folder, SEALED_FILES))
         return final

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from conevo.contract import COOPERATION_KEYS, RESULT_COLUMNS
 from conevo.experiments.config import apply_overrides, load_profile, resolve
 from conevo.experiments.controls import study_controls
 from conevo.experiments.folders import FolderLock, clear_leftovers
@@ -38,12 +39,6 @@ from conevo.storage import (
 )
 from conevo.task.environments import ENVIRONMENTS
 from conevo.validation import InputError, check_distinct, check_int_option
-
-RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
-                  "co_hold_steps", "cooperative_fitness", "team_size", "populations",
-                  "evaluations", "robot_steps", "wall_s")
-#: Columns a run finished by an older conevo may lack (left empty in ``results.csv``).
-COOPERATION_COLUMNS = ("cooperative_joins", "co_hold_steps", "cooperative_fitness")
 
 
 def run_seed(study_seed: int, env: int, method: str, run: int) -> int:
@@ -82,11 +77,11 @@ def execute_run(spec: dict[str, Any], profile: dict[str, Any]) -> dict[str, Any]
 def result_row(spec: RunSpec, final: dict[str, Any]) -> dict[str, Any]:
     """The ``results.csv`` row of a run from its ``final.json`` (a run finished by a conevo
     that did not record cooperation keeps its results, with empty cooperation columns)."""
-    lacking = [k for k in RESULT_COLUMNS[4:] if k not in final and k not in COOPERATION_COLUMNS]
+    lacking = [k for k in RESULT_COLUMNS[4:] if k not in final and k not in COOPERATION_KEYS]
     if lacking:
         raise InputError(f"damaged file {Path(spec.folder) / 'final.json'}: no {lacking[0]!r}")
     return {"env": spec.env, "method": spec.method, "run": spec.run, "seed": spec.seed,
-            **{k: final.get(k, "") if k in COOPERATION_COLUMNS else final[k]
+            **{k: final.get(k, "") if k in COOPERATION_KEYS else final[k]
                for k in RESULT_COLUMNS[4:]}}
 
 
