@@ -17,8 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from conevo import __version__
-from conevo.contract import load_record, stamped
-from conevo.storage import check_seal, save_json, sealed
+from conevo.contract import FORMAT_KEY, load_record, stamped
+from conevo.storage import check_seal, save_json, sealed, without_seal
 from conevo.validation import InputError
 
 #: How many differing options a refusal names before it counts the rest.
@@ -41,6 +41,12 @@ def read_record(folder: Path, name: str, what: str, keys: tuple[str, ...] = (),
         raise InputError(f"{folder} holds a {what} of conevo {version}, this is conevo "
                          f"{__version__}: resume it with that version, or give another --out")
     return record
+
+
+def recorded(record: dict[str, Any]) -> dict[str, Any]:
+    """What a record of :func:`write_or_check` says of its folder: itself less its seal, the
+    version of conevo and the format it was written in."""
+    return {k: v for k, v in without_seal(record).items() if k not in ("version", FORMAT_KEY)}
 
 
 def write_or_check(folder: Path, name: str, what: str, resume: bool, record: dict[str, Any],

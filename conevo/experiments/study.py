@@ -25,7 +25,7 @@ from conevo.contract import COOPERATION_KEYS, RESULT_COLUMNS
 from conevo.experiments.config import apply_overrides, load_profile, resolve
 from conevo.experiments.controls import study_controls
 from conevo.experiments.folders import FolderLock, clear_leftovers
-from conevo.experiments.resume import flatten, read_record, write_or_check
+from conevo.experiments.resume import flatten, read_record, recorded, write_or_check
 from conevo.experiments.run import NEVER_OVERWRITTEN, EditedRun, finished_result
 from conevo.registry import method_names, method_spec
 from conevo.seals import older_note
@@ -35,7 +35,6 @@ from conevo.storage import (
     output_folder,
     output_path,
     read_csv,
-    without_seal,
 )
 from conevo.task.environments import ENVIRONMENTS
 from conevo.validation import InputError, check_distinct, check_int_option
@@ -141,7 +140,7 @@ class Study:
                         len(cells) // max(1, len(envs) * len(methods)), record["seed"], out)
         except (KeyError, TypeError, ValueError) as exc:
             raise InputError(f"damaged file {out / 'study.json'}: {exc}") from None
-        if study._record() != {k: v for k, v in without_seal(record).items() if k != "version"}:
+        if study._record() != recorded(record):
             raise InputError(f"damaged file {out / 'study.json'}: its runs are not the grid "
                              "of its environments, methods and seed")
         return study
