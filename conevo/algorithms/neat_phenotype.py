@@ -8,6 +8,7 @@ import numpy as np
 
 from conevo.algorithms.neat_genome import Genome, pack
 from conevo.networks import GraphNets
+from conevo.networks.graph import topology_layout
 
 
 class PhenotypeCache:
@@ -16,7 +17,8 @@ class PhenotypeCache:
     A genome's packed network depends on its weights only through ``in_w``: the evaluation
     order and the link layout are those of its topology, the set of its enabled innovation
     numbers (each number always names the same link). A new topology is laid out once by
-    :func:`topology_layout` (compiled, the layout of :meth:`GraphNets.from_specs`), which also
+    :func:`~conevo.networks.graph.topology_layout` (compiled, the layout of
+    :meth:`GraphNets.from_specs`), which also
     maps its enabled genes to their link slots; every later genome of that topology only
     scatters its weights. Topologies absent from the last batch are forgotten.
     """
@@ -91,68 +93,3 @@ def assemble(topo, order, order_start, in_start, in_src, link_start, slot, weigh
         for e in range(m):
             out_w[k, slot[l0 + e]] = weight[w0 + e]
     return out_order, n_compute, out_start, out_src, out_w
-
-
-@numba.njit(cache=True)
-def topology_layout(src, dst, n_inputs, n_outputs):
-    """The layout that :meth:`GraphNets.from_specs` gives the network of links ``src -> dst``
-    (node ids): ``(order [C], in_start [C + 1], in_src [L], slot [L])``, slot ``e`` being the
-    place of link ``e`` in ``in_src``.
-
-    As there: hidden ids take the slots after the outputs in increasing order; each node's
-    links are ordered by source slot; the evaluation order is Kahn's algorithm over the links
-    between compute nodes (self-loops aside) taking the smallest ready slot first, and when a
-    cycle leaves none ready, releasing the smallest slot not yet placed
-    (:func:`conevo.networks.graph.evaluation_order`).
-    """
-    first = n_inputs + 1
-    first_hidden = first + n_outputs
-    n = src.shape[0]
-    ends = np.concatenate((src, dst))
-    hidden = np.unique(ends[ends >= first_hidden])
-    n_compute = n_outputs + hidden.shape[0]
-    s_slot = np.empty(n, np.int64)
-    d_slot = np.empty(n, np.int64)
-    for e in range(n):
-        s_slot[e] = src[e] if src[e] < first_hidden else \
-            first_hidden + np.searchsorted(hidden, src[e])
-        d_slot[e] = dst[e] if dst[e] < first_hidden else \
-            first_hidden + np.searchsorted(hidden, dst[e])
-    indeg = np.zeros(n_compute, np.int64)
-    for e in range(n):
-        if s_slot[e] >= first and s_slot[e] != d_slot[e]:
-            indeg[d_slot[e] - first] += 1
-    done = np.zeros(n_compute, np.bool_)
-    order = np.empty(n_compute, np.int32)
-    for placed in range(n_compute):
-        c = -1
-        for k in range(n_compute):
-            if not done[k] and indeg[k] == 0:
-                c = k
-                break
-        if c < 0:  # a cycle: its smallest slot goes first, its back links read the past
-            for k in range(n_compute):
-                if not done[k]:
-                    c = k
-                    break
-        done[c] = True
-        order[placed] = first + c
-        for e in range(n):
-            d = d_slot[e] - first
-            if s_slot[e] == first + c and d != c and not done[d]:
-                indeg[d] -= 1
-    key = s_slot * (first_hidden + hidden.shape[0]) + d_slot
-    by_source = np.argsort(key, kind="mergesort")
-    in_start = np.empty(n_compute + 1, np.int32)
-    in_src = np.empty(n, np.int32)
-    slot = np.empty(n, np.int64)
-    pos = 0
-    for placed in range(n_compute):
-        in_start[placed] = pos
-        for e in by_source:
-            if d_slot[e] == order[placed]:
-                in_src[pos] = s_slot[e]
-                slot[e] = pos
-                pos += 1
-    in_start[n_compute] = pos
-    return order, in_start, in_src, slot

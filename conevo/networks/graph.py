@@ -18,7 +18,6 @@ carries the previous step's value. Activations start at 0.
 
 from __future__ import annotations
 
-import heapq
 from dataclasses import dataclass
 
 import numba
@@ -54,37 +53,69 @@ class GraphSpec:
         return sorted({i for s, d, _ in self.links for i in (s, d) if i >= first_hidden})
 
 
-def evaluation_order(n_inputs: int, n_outputs: int, n_hidden: int,
-                     edges: list[tuple[int, int]]) -> list[int]:
-    """Compute slots in evaluation order for links given as ``(source slot, target slot)``."""
+@numba.njit(cache=True)
+def topology_layout(src, dst, n_inputs, n_outputs):
+    """The layout of the network of links ``src -> dst`` (node ids): ``(order [C],
+    in_start [C + 1], in_src [L], slot [L])``, slot ``e`` being the place of link ``e`` in
+    ``in_src``; the one layout of every graph (:meth:`GraphNets.from_specs`, NEAT's phenotypes).
+
+    Hidden ids take the slots after the outputs in increasing order; each node's links are
+    ordered by source slot (links of one source in their given order); the evaluation order is
+    Kahn's algorithm over the links between compute nodes (self-loops aside) taking the
+    smallest ready slot first, and when a cycle leaves none ready, releasing the smallest slot
+    not yet placed (its back links read the previous step).
+    """
     first = n_inputs + 1
-    compute = list(range(first, first + n_outputs + n_hidden))
-    indeg = {c: 0 for c in compute}
-    succ: dict[int, list[int]] = {c: [] for c in compute}
-    for s, d in edges:
-        if s >= first and s != d:
-            indeg[d] += 1
-            succ[s].append(d)
-    ready = [c for c in compute if indeg[c] == 0]
-    heapq.heapify(ready)
-    done: set[int] = set()
-    order: list[int] = []
-    while len(order) < len(compute):
-        if not ready:  # a cycle: release its smallest slot, its back links read the past
-            c = min(c for c in compute if c not in done)
-            indeg[c] = 0
-            ready = [c]
-        c = heapq.heappop(ready)
-        if c in done:
-            continue
-        done.add(c)
-        order.append(c)
-        for d in succ[c]:
-            if d not in done:
+    first_hidden = first + n_outputs
+    n = src.shape[0]
+    ends = np.concatenate((src, dst))
+    hidden = np.unique(ends[ends >= first_hidden])
+    n_compute = n_outputs + hidden.shape[0]
+    s_slot = np.empty(n, np.int64)
+    d_slot = np.empty(n, np.int64)
+    for e in range(n):
+        s_slot[e] = src[e] if src[e] < first_hidden else \
+            first_hidden + np.searchsorted(hidden, src[e])
+        d_slot[e] = dst[e] if dst[e] < first_hidden else \
+            first_hidden + np.searchsorted(hidden, dst[e])
+    indeg = np.zeros(n_compute, np.int64)
+    for e in range(n):
+        if s_slot[e] >= first and s_slot[e] != d_slot[e]:
+            indeg[d_slot[e] - first] += 1
+    done = np.zeros(n_compute, np.bool_)
+    order = np.empty(n_compute, np.int32)
+    for placed in range(n_compute):
+        c = -1
+        for k in range(n_compute):
+            if not done[k] and indeg[k] == 0:
+                c = k
+                break
+        if c < 0:  # a cycle: its smallest slot goes first, its back links read the past
+            for k in range(n_compute):
+                if not done[k]:
+                    c = k
+                    break
+        done[c] = True
+        order[placed] = first + c
+        for e in range(n):
+            d = d_slot[e] - first
+            if s_slot[e] == first + c and d != c and not done[d]:
                 indeg[d] -= 1
-                if indeg[d] == 0:
-                    heapq.heappush(ready, d)
-    return order
+    key = s_slot * (first_hidden + hidden.shape[0]) + d_slot
+    by_source = np.argsort(key, kind="mergesort")
+    in_start = np.empty(n_compute + 1, np.int32)
+    in_src = np.empty(n, np.int32)
+    slot = np.empty(n, np.int64)
+    pos = 0
+    for placed in range(n_compute):
+        in_start[placed] = pos
+        for e in by_source:
+            if d_slot[e] == order[placed]:
+                in_src[pos] = s_slot[e]
+                slot[e] = pos
+                pos += 1
+    in_start[n_compute] = pos
+    return order, in_start, in_src, slot
 
 
 @dataclass(frozen=True)
@@ -128,31 +159,30 @@ class GraphNets:
             hidden = spec.hidden_ids
             slot = {i: i for i in range(p + 1 + o)}
             slot.update({h: p + 1 + o + k for k, h in enumerate(hidden)})
-            edges = sorted((slot[s], slot[d], w) for s, d, w in spec.links)
-            order = evaluation_order(p, o, len(hidden), [(s, d) for s, d, _ in edges])
-            incoming: dict[int, list[tuple[int, float]]] = {c: [] for c in order}
-            for s, d, w in edges:
-                incoming[d].append((s, w))
-            packed.append((order, incoming, len(hidden)))
+            # links of one source and target (a repeated link) in the order of their weights
+            links = sorted(spec.links, key=lambda link: (slot[link[0]], slot[link[1]], link[2]))
+            src = np.array([s for s, _, _ in links], np.int64)
+            dst = np.array([d for _, d, _ in links], np.int64)
+            order, starts, sources, place = topology_layout(src, dst, p, o)
+            weights = np.zeros(len(links))
+            weights[place] = [w for _, _, w in links]
+            packed.append((order, starts, sources, weights, len(hidden)))
         n = len(specs)
-        c_max = max(len(order) for order, _, _ in packed)
+        c_max = max(len(order) for order, *_ in packed)
         l_max = max(1, max(len(s.links) for s in specs))
         order_a = np.zeros((n, c_max), np.int32)
         n_compute = np.zeros(n, np.int32)
         in_start = np.zeros((n, c_max + 1), np.int32)
         in_src = np.zeros((n, l_max), np.int32)
         in_w = np.zeros((n, l_max))
-        for k, (order, incoming, _) in enumerate(packed):
-            n_compute[k] = len(order)
-            order_a[k, : len(order)] = order
-            pos = 0
-            for c, node in enumerate(order):
-                in_start[k, c] = pos
-                for s, w in incoming[node]:
-                    in_src[k, pos], in_w[k, pos] = s, w
-                    pos += 1
-            in_start[k, len(order):] = pos
-        n_slots = p + 1 + o + max(h for _, _, h in packed)
+        for k, (order, starts, sources, weights, _) in enumerate(packed):
+            c, m = len(order), len(sources)
+            n_compute[k] = c
+            order_a[k, :c] = order
+            in_start[k, :c + 1] = starts
+            in_start[k, c + 1:] = m
+            in_src[k, :m], in_w[k, :m] = sources, weights
+        n_slots = p + 1 + o + max(h for *_, h in packed)
         return cls(p, o, order_a, n_compute, in_start, in_src, in_w, n_slots, float(slope))
 
     @classmethod

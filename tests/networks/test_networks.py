@@ -125,3 +125,18 @@ def test_batches_round_trip_through_arrays():
         load_nets(bad)
     with pytest.raises(ValueError, match="kind"):
         load_nets({"kind": np.array("pickle")})
+
+
+def test_one_layout_orders_every_link_after_its_source_and_keeps_repeated_links():
+    # 0, 1 inputs, 2 bias, 3 output, 7 and 5 hidden (slots 4 and 5: ids in increasing order)
+    spec = GraphSpec(2, 1, ((7, 3, 0.5), (0, 5, 2.0), (5, 7, -1.0), (1, 7, 0.25), (0, 5, 1.0),
+                            (3, 3, 0.1)))
+    nets = GraphNets.from_specs([spec])
+    order = nets.order[0, : nets.n_compute[0]].tolist()
+    assert order == [4, 5, 3]                   # 5 (slot 4) before 7 (slot 5) before output
+    incoming = {node: [(int(s), float(w)) for s, w in zip(
+        nets.in_src[0, nets.in_start[0, c]:nets.in_start[0, c + 1]],
+        nets.in_w[0, nets.in_start[0, c]:nets.in_start[0, c + 1]], strict=True)]
+        for c, node in enumerate(order)}
+    assert incoming == {4: [(0, 1.0), (0, 2.0)], 5: [(1, 0.25), (4, -1.0)],
+                        3: [(3, 0.1), (5, 0.5)]}
