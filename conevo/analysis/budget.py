@@ -31,12 +31,13 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from conevo.analysis.figures import COLORS, metrics_table, png_bytes, shared_legend
-from conevo.analysis.loading import METHOD_NAMES, METHODS, RunResult, StudyResults, load_study
+from conevo.analysis.figures import metrics_table, png_bytes, shared_legend
+from conevo.analysis.loading import RunResult, StudyResults, load_study
 from conevo.analysis.readings import write_csv
 from conevo.analysis.statistics import mean_sd, welch
+from conevo.registry import method_names, method_spec
 from conevo.storage import atomic_write, output_folder, output_path
-from conevo.validation import check_distinct
+from conevo.validation import InputError, check_distinct
 
 COLUMNS = ("rung", "team_trials", "env", "method", "runs", "planned", "fitness_mean",
            "fitness_sd", "cooperative_joins_mean", "cooperative_joins_sd", "team_size_mean",
@@ -66,7 +67,7 @@ def team_trials_per_run(study: StudyResults) -> int:
     try:
         return int(run["generations"]) * int(run["team_trials_per_generation"])
     except (KeyError, TypeError, ValueError):
-        raise ValueError(f"damaged file {study.folder / 'study.json'}: its profile has no "
+        raise InputError(f"damaged file {study.folder / 'study.json'}: its profile has no "
                          "generations or team trials per generation") from None
 
 
@@ -84,13 +85,13 @@ def load_ladder(folder: str | Path, envs: Sequence[int] | None = None) -> list[R
         rungs.append(Rung(sub.name, study if envs is None else study.restricted(envs),
                           team_trials_per_run(study)))
     if not rungs:
-        raise ValueError(f"{folder} holds no study folder (a sub-folder with study.json)")
+        raise InputError(f"{folder} holds no study folder (a sub-folder with study.json)")
     if envs is not None:
         check_distinct("--envs", list(envs))
         held = sorted(planned)
         absent = [e for e in envs if e not in held]
         if absent:
-            raise ValueError(f"--envs: environment {absent[0]} is in no rung of {folder} "
+            raise InputError(f"--envs: environment {absent[0]} is in no rung of {folder} "
                              f"(its rungs plan {', '.join(map(str, held))})")
     return sorted(rungs, key=lambda r: (r.team_trials, r.name))
 
@@ -108,7 +109,7 @@ def ladder_rows(rungs: list[Rung]) -> list[dict[str, Any]]:
     for rung in rungs:
         study = rung.study
         for env in study.envs:
-            fitness = {m: _values(study.select(env, m), "team_fitness") for m in METHODS}
+            fitness = {m: _values(study.select(env, m), "team_fitness") for m in method_names()}
             for method in study.methods:
                 runs = study.select(env, method)
                 if not runs:
@@ -149,19 +150,19 @@ def ladder_png(rungs: list[Rung]) -> bytes:
     axes = fig.subplots(len(envs), 2, squeeze=False)
     budgets = [r.team_trials for r in rungs]
     for (ax_fit, ax_coop), env in zip(axes, envs):
-        for method in METHODS:
+        for method in method_names():
             for ax, key in ((ax_fit, "team_fitness"), (ax_coop, "cooperative_joins")):
                 xs, means = [], []
                 for rung in rungs:
                     values = _values(rung.study.select(env, method), key)
                     if values:
                         ax.scatter([rung.team_trials] * len(values), values, s=10,
-                                   color=COLORS[method], alpha=0.5, lw=0)
+                                   color=method_spec(method).color, alpha=0.5, lw=0)
                         xs.append(rung.team_trials)
                         means.append(float(np.mean(values)))
                 if xs:
-                    ax.plot(xs, means, color=COLORS[method], marker="o", ms=3, lw=1.2,
-                            label=METHOD_NAMES[method])
+                    ax.plot(xs, means, color=method_spec(method).color, marker="o", ms=3, lw=1.2,
+                            label=method_spec(method).label)
         controls = next((r.study for r in rungs if env in r.study.floors), rungs[0].study)
         for attr, key, label, color, style in REFERENCES:
             value = getattr(controls, attr).get(env, {}).get(key)
@@ -212,7 +213,7 @@ def _over_generations(rungs: list[Rung], methods: tuple[str, ...], column: str, 
                         label=f"{rung.name} ({len(runs)} runs)")
             ax.set_xscale("log")
             ax.set_ylim(*ylim)
-            ax.set_title(f"{METHOD_NAMES[method]}, environment {env}", fontsize=8)
+            ax.set_title(f"{method_spec(method).label}, environment {env}", fontsize=8)
             ax.tick_params(labelsize=7)
             ax.set_ylabel(ylabel, fontsize=8)
             if drawn:
@@ -235,7 +236,7 @@ def write_ladder(folder: str | Path, out: str | Path | None = None,
     out = output_path(folder if out is None else out)
     rungs = load_ladder(folder, envs)
     if not _envs(rungs):
-        raise ValueError(f"{folder}: no rung has a finished run yet")
+        raise InputError(f"{folder}: no rung has a finished run yet")
     rows = ladder_rows(rungs)
     figures = {
         "ladder.png": ladder_png(rungs),
@@ -244,7 +245,7 @@ def write_ladder(folder: str | Path, out: str | Path | None = None,
             "CONE-2 team size over generations at each rung (mean over runs; the rungs share "
             "seeds)", (0, 11)),
         "ladder_curves.png": _over_generations(
-            rungs, METHODS, "best_team_fitness", "best team's fitness",
+            rungs, method_names(), "best_team_fitness", "best team's fitness",
             "Best team fitness over generations at each rung (mean over runs; the rungs share "
             "seeds)", (0, 1.05)),
     }

@@ -26,6 +26,7 @@ episode runs; results ``steps [E]`` (actions after which the system was still wi
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numba
@@ -42,7 +43,7 @@ from conevo.networks import (
     dense_forward_team,
     graph_forward_row,
 )
-from conevo.validation import is_int, is_real
+from conevo.validation import InputError, is_int, is_real
 
 GRAVITY = -9.8
 MASS_CART = 1.0
@@ -55,8 +56,10 @@ TAU = 0.01
 STEPS_PER_ACTION = 2
 TRACK_LIMIT = 2.4
 ANGLE_LIMIT = 0.628329
-#: Initial long-pole angle: 0.07 rad, as in Gomez's and Stanley's code (their comment says 1°).
-START_THETA1 = 0.07
+#: Initial long-pole angle (``task.start_angle``), by name: ``"code"``, the 0.07 rad (4°) of
+#: Gomez's and Stanley's code (under a comment that says one degree), the default; ``"text"``,
+#: the 1° (0.01745 rad) of the 2002 paper's text. Any other angle is given in radians.
+START_ANGLES = {"code": 0.07, "text": math.radians(1.0)}
 #: Constant last input of a dense network (Gomez's and Stanley's input[6] = .5).
 DENSE_BIAS_INPUT = 0.5
 #: Value of a graph network's bias node in the tasks' episodes: NEAT C++ loads the same .5
@@ -197,18 +200,18 @@ def simulate(nets: DenseNets | GraphNets, velocities: bool, starts: np.ndarray, 
     sensors = 6 if velocities else 3
     if isinstance(nets, DenseNets):
         if nets.n_inputs != sensors + 1 or nets.n_outputs < 1:
-            raise ValueError(f"dense networks need {sensors + 1} inputs (the last is the constant "
+            raise InputError(f"dense networks need {sensors + 1} inputs (the last is the constant "
                              f"{DENSE_BIAS_INPUT}), got {nets.n_inputs}")
         dense, d, g = True, (nets.w_in, nets.w_ctx, nets.b_hid, nets.w_out, nets.b_out,
                              nets.slope), _NO_GRAPH
     elif isinstance(nets, GraphNets):
         if nets.n_inputs != sensors or nets.n_outputs < 1:
-            raise ValueError(f"graph networks need {sensors} inputs, got {nets.n_inputs}")
+            raise InputError(f"graph networks need {sensors} inputs, got {nets.n_inputs}")
         dense, d = False, _NO_DENSE
         g = (nets.order, nets.n_compute, nets.in_start, nets.in_src, nets.in_w, nets.n_slots,
              nets.slope)
     else:
-        raise ValueError(f"unsupported network batch {type(nets).__name__}")
+        raise InputError(f"unsupported network batch {type(nets).__name__}")
     steps = np.zeros(len(net_of), np.int64)
     jiggle = np.zeros(len(net_of))
     run_episodes(dense, *d, *g, float(graph_bias), net_of, starts, velocities, int(max_steps),
@@ -216,9 +219,21 @@ def simulate(nets: DenseNets | GraphNets, velocities: bool, starts: np.ndarray, 
     return steps, jiggle
 
 
-def standard_start() -> np.ndarray:
-    """The start state of every training episode: theta1 = 0.07 rad, the rest 0."""
-    return np.array([0.0, 0.0, START_THETA1, 0.0, 0.0, 0.0])
+def standard_start(theta1: float = START_ANGLES["code"]) -> np.ndarray:
+    """The start state of every training episode: the long pole at ``theta1`` (0.07 rad
+    unless the task's ``start_angle`` says otherwise), the rest 0."""
+    return np.array([0.0, 0.0, theta1, 0.0, 0.0, 0.0])
+
+
+def start_theta(name: str, value: Any) -> float:
+    """``value`` of a task's ``start_angle`` in radians: a name of :data:`START_ANGLES` or an
+    angle within the failure limit; an :class:`InputError` naming the task otherwise."""
+    if isinstance(value, str) and value in START_ANGLES:
+        return START_ANGLES[value]
+    if not is_real(value) or not math.isfinite(value) or abs(value) >= ANGLE_LIMIT:
+        raise InputError(f"{name} task.start_angle must be {' or '.join(map(repr, START_ANGLES))}"
+                         f" or radians within ±{ANGLE_LIMIT}, got {value!r}")
+    return float(value)
 
 
 def generalization_starts() -> np.ndarray:
@@ -245,7 +260,8 @@ class _DoublePole(BenchmarkTask):
     :mod:`conevo.networks.graph` convention (``candidate.network().activate`` uses 1.0).
     ``esp_hidden`` is the number of hidden units of the ESP preset's network, one
     sub-population each (:data:`ESP_HIDDEN`); the population is ``esp_hidden`` times the
-    preset's ``subpop_size``.
+    preset's ``subpop_size``. ``start_angle`` is the long pole's angle at the start of every
+    episode but the generalisation test's (:data:`START_ANGLES`).
     """
 
     velocities: bool = True
@@ -256,20 +272,21 @@ class _DoublePole(BenchmarkTask):
     generalization_steps = 1_000
 
     def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, budget: int | None = None,
-                 esp_hidden: int = ESP_HIDDEN) -> None:
+                 esp_hidden: int = ESP_HIDDEN, start_angle: float | str = "code") -> None:
         super().__init__(budget)
+        self.start = standard_start(start_theta(self.name, start_angle))
         if not is_real(graph_bias) or not np.isfinite(graph_bias):
-            raise ValueError(f"{self.name} task.graph_bias must be a finite number, "
+            raise InputError(f"{self.name} task.graph_bias must be a finite number, "
                              f"got {graph_bias!r}")
         if not is_int(esp_hidden) or esp_hidden < 1:
-            raise ValueError(f"{self.name} task.esp_hidden must be a positive integer, "
+            raise InputError(f"{self.name} task.esp_hidden must be a positive integer, "
                              f"got {esp_hidden!r}")
         self.graph_bias = float(graph_bias)
         self.esp_hidden = int(esp_hidden)
 
     def _nets(self, candidates: Candidates) -> tuple[DenseNets | GraphNets, np.ndarray]:
         if candidates.team_size != 1:
-            raise ValueError(f"{self.name} evaluates single networks, got teams of "
+            raise InputError(f"{self.name} evaluates single networks, got teams of "
                              f"{candidates.team_size}")
         return candidates.nets, candidates.rows[:, 0]
 
@@ -304,7 +321,7 @@ class DoublePoleVelocities(_DoublePole):
 
     def evaluate(self, candidates: Candidates) -> Evaluation:
         nets, rows = self._nets(candidates)
-        steps, _ = self.simulate(nets, standard_start(), self.long_steps, rows)
+        steps, _ = self.simulate(nets, self.start, self.long_steps, rows)
         solved = steps == self.long_steps
         counted = int(np.argmax(solved)) + 1 if solved.any() else len(rows)
         return Evaluation(steps.astype(np.float64), solved, counted,
@@ -358,12 +375,12 @@ class DoublePoleNoVelocities(_DoublePole):
 
     def __init__(self, graph_bias: float = GRAPH_BIAS_INPUT, champion: str = "species",
                  count: str = "to_winner", budget: int | None = None,
-                 esp_hidden: int = ESP_HIDDEN) -> None:
-        super().__init__(graph_bias, budget, esp_hidden)
+                 esp_hidden: int = ESP_HIDDEN, start_angle: float | str = "code") -> None:
+        super().__init__(graph_bias, budget, esp_hidden, start_angle)
         for option, value, choices in (("champion", champion, CHAMPION_CHOICES),
                                        ("count", count, COUNT_CHOICES)):
             if value not in choices:
-                raise ValueError(f"dpnv task.{option} must be one of "
+                raise InputError(f"dpnv task.{option} must be one of "
                                  f"{', '.join(map(repr, choices))}, got {value!r}")
         self.champion, self.count = champion, count
         self.start_run()
@@ -393,10 +410,10 @@ class DoublePoleNoVelocities(_DoublePole):
 
     def evaluate(self, candidates: Candidates) -> Evaluation:
         nets, rows = self._nets(candidates)
-        steps, jiggle = self.simulate(nets, standard_start(), self.episode_steps, rows)
+        steps, jiggle = self.simulate(nets, self.start, self.episode_steps, rows)
         fitness = damping_fitness(steps, jiggle, self.episode_steps)
         champ = self.pick_champion(fitness, candidates.groups)
-        long_steps, _ = self.simulate(nets, standard_start(), self.long_steps, rows[[champ]])
+        long_steps, _ = self.simulate(nets, self.start, self.long_steps, rows[[champ]])
         generalization = None
         solved = np.zeros(len(rows), bool)
         if long_steps[0] == self.long_steps:

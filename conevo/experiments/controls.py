@@ -30,11 +30,14 @@ from typing import Any
 
 import numpy as np
 
+from conevo.contract import load_record, stamped
 from conevo.experiments.config import RunConfig, resolve
+from conevo.experiments.footprint import FLOOR_TEAMS
 from conevo.experiments.run import evaluate_team, outcome_summary, stream
 from conevo.experiments.teamfile import load_team
+from conevo.registry import method_spec
 from conevo.seals import requirement
-from conevo.storage import check_seal, is_sealed, load_object, save_json, sealed
+from conevo.storage import check_seal, is_sealed, save_json, sealed
 from conevo.task import engine
 from conevo.task.environments import get_environment
 from conevo.task.random_team import random_team_batch
@@ -42,10 +45,6 @@ from conevo.task.rules import solo_ceiling
 from conevo.task.scenario import draw_scenarios
 from conevo.task.scripted import run_scripted
 from conevo.task.trials import Trials
-
-#: Random teams evaluated for the floor (one value per team for the statistics).
-FLOOR_TEAMS = 20
-
 
 #: What a control's seal covers beside itself (paths from its folder), by where it lies.
 STUDY_SEAL = ("../study.json",)
@@ -60,19 +59,19 @@ def _once(path: Path, compute: Callable[[], dict[str, Any]], files: tuple[str, .
     is named and computed again (a control is seeded: the same values come back)."""
     if path.exists():
         try:
-            result = load_object(path, ("team_fitness",))
+            result = load_record(path, ("team_fitness",))
             check_seal(path, result, required)
             return result
         except ValueError as exc:
             sys.stderr.write(f"conevo: {exc}; evaluating it again\n")
-    result = sealed(compute(), path.parent, files)
+    result = sealed(stamped(compute()), path.parent, files)
     save_json(path, result)
     return result
 
 
 def homogeneous_control(cfg: RunConfig, run_folder: Path) -> dict[str, Any]:
     """The homogeneous re-run of one CONE-2 run's fittest team (written next to it)."""
-    record = load_object(run_folder / "config.json")
+    record = load_record(run_folder / "config.json")
 
     def compute() -> dict[str, Any]:
         team = load_team(run_folder / "fittest_team.npz")
@@ -155,7 +154,8 @@ def study_controls(profile: dict[str, Any], specs: list, seed: int, out: Path,
         results[f"controls/ceiling_env{env:02d}.json"] = scripted_ceiling(cfg, folder, seed,
                                                                           required)
     for s in specs:
-        if s.method == "cone2" and (Path(s.folder) / "final.json").exists():
+        controlled = method_spec(s.method).homogeneous_control
+        if controlled and (Path(s.folder) / "final.json").exists():
             results[f"{Path(s.folder).relative_to(out)}/homogeneous.json"] = \
                 homogeneous_control(resolve(profile, s.method, s.env, s.seed), Path(s.folder))
     return [name for name, result in results.items() if not is_sealed(result)]

@@ -26,7 +26,10 @@ import numpy as np
 
 from conevo.algorithms.base import Candidate, Candidates, Strategy
 from conevo.networks import DenseNets, GraphNets
+from conevo.registry import method_spec
 from conevo.task.outcome import Outcome
+from conevo.task.sizes import NUMBER, dense_bytes
+from conevo.validation import InputError
 
 
 class Method:
@@ -75,6 +78,13 @@ class Method:
         """Robots in this generation's teams."""
         raise NotImplementedError
 
+    def memory(self, algorithm: Any) -> tuple[int, int, tuple[str, int]]:
+        """The method's cost model (:mod:`conevo.experiments.footprint`), for its resolved
+        configuration ``algorithm``: the robots of its largest team, the bytes of a
+        generation's candidates, and (what a message names, bytes) of the arrays it holds
+        throughout the run."""
+        raise NotImplementedError
+
     @staticmethod
     def species(strategy: Strategy) -> int:
         """NEAT's species count (0 for methods without species)."""
@@ -100,10 +110,10 @@ class Cone2Method(Method):
         section = dict(self.cfg.algorithm)
         section.setdefault("max_populations", self.cfg.max_robots)
         if not isinstance(section["max_populations"], int):
-            raise ValueError(f"cone2.max_populations must be an integer, got "
+            raise InputError(f"cone2.max_populations must be an integer, got "
                              f"{section['max_populations']!r}")
         if section["max_populations"] > self.cfg.max_robots:
-            raise ValueError(f"cone2.max_populations ({section['max_populations']}) exceeds "
+            raise InputError(f"cone2.max_populations ({section['max_populations']}) exceeds "
                              f"run.max_robots ({self.cfg.max_robots})")
         return CONE2Config.paper(layout=self.cfg.task.network_layout(),
                                  team_trials_per_generation=self.cfg.team_trials_per_generation,
@@ -128,6 +138,19 @@ class Cone2Method(Method):
     def team_size(self, strategy: Strategy) -> int:
         return int(strategy.team_size)
 
+    def memory(self, algorithm: Any) -> tuple[int, int, tuple[str, int]]:
+        layout, team = algorithm.layout, algorithm.max_populations
+        trials = self.cfg.team_trials_per_generation
+        # every trial's team: its genotypes, then the networks assembled from them; the
+        # populations, the offspring bred from them, and the checkpoint's copy
+        return team, dense_bytes(layout, trials * team), (
+            "CONE-2's populations: cone2.max_populations x task.hidden_neurons x "
+            "cone2.subpop_size",
+            NUMBER * 3 * team * layout.n_hidden * algorithm.subpop_size * layout.neuron_genes)
+
+
+#: Bytes a NEAT genome's Python objects take beyond its gene arrays (an upper estimate).
+GENOME_OVERHEAD = 2048
 
 #: How a NEAT genome meets the task (``neat.team``, decisions H1 and P9): as a team of clones
 #: credited with the team's fitness, or as one robot among copies of the fittest genome so far
@@ -139,7 +162,7 @@ def neat_team(section: dict[str, Any]) -> str:
     """The team reading of a ``neat`` section (``ValueError`` naming the choices)."""
     team = section.get("team", NEAT_TEAMS[0])
     if team not in NEAT_TEAMS:
-        raise ValueError(f"neat.team must be one of {', '.join(NEAT_TEAMS)}, got {team!r}")
+        raise InputError(f"neat.team must be one of {', '.join(NEAT_TEAMS)}, got {team!r}")
     return team
 
 
@@ -170,10 +193,10 @@ class NeatMethod(Method):
         section = {k: v for k, v in self.cfg.algorithm.items() if k != "team"}
         section.setdefault("pop_size", self.cfg.team_trials_per_generation)
         if section["pop_size"] != self.cfg.team_trials_per_generation:
-            raise ValueError("neat.pop_size must equal run.team_trials_per_generation "
+            raise InputError("neat.pop_size must equal run.team_trials_per_generation "
                              "(one team trial per genome, decisions A10)")
         if "slope" in section:
-            raise ValueError("neat.slope is not an experiment option: task.sigmoid_slope "
+            raise InputError("neat.slope is not an experiment option: task.sigmoid_slope "
                              "sets the slope of both methods' networks")
         base = NEATConfig.paper(num_inputs=self.cfg.task.n_inputs, num_outputs=3)
         if self.cfg.task.sigmoid_slope is not None:
@@ -214,7 +237,15 @@ class NeatMethod(Method):
     def team_size(self, strategy: Strategy) -> int:
         return self.cfg.max_robots
 
+    def memory(self, algorithm: Any) -> tuple[int, int, tuple[str, int]]:
+        trials = self.cfg.team_trials_per_generation
+        links = (algorithm.num_inputs + 1) * algorithm.num_outputs
+        # the packed graphs of the generation; the genomes
+        return self.cfg.max_robots, NUMBER * trials * 2 * links, (
+            "NEAT's genomes: team_trials_per_generation",
+            trials * (NUMBER * 5 * links + GENOME_OVERHEAD))
+
 
 def make_method(cfg) -> Method:
-    """The join for ``cfg.method``."""
-    return {"cone2": Cone2Method, "neat": NeatMethod}[cfg.method](cfg)
+    """The join for ``cfg.method``, as :mod:`conevo.registry` names it."""
+    return method_spec(cfg.method).method_class()(cfg)

@@ -21,11 +21,13 @@ from typing import Any
 
 import numpy as np
 
-from conevo.experiments.config import METHODS, apply_overrides, load_profile, resolve
+from conevo.contract import COOPERATION_KEYS, RESULT_COLUMNS
+from conevo.experiments.config import apply_overrides, load_profile, resolve
 from conevo.experiments.controls import study_controls
 from conevo.experiments.folders import FolderLock, clear_leftovers
-from conevo.experiments.resume import flatten, read_record, write_or_check
+from conevo.experiments.resume import flatten, read_record, recorded, write_or_check
 from conevo.experiments.run import NEVER_OVERWRITTEN, EditedRun, finished_result
+from conevo.registry import method_names, method_spec
 from conevo.seals import older_note
 from conevo.storage import (
     atomic_write,
@@ -33,21 +35,15 @@ from conevo.storage import (
     output_folder,
     output_path,
     read_csv,
-    without_seal,
 )
 from conevo.task.environments import ENVIRONMENTS
-from conevo.validation import check_distinct, check_int_option, did_you_mean
-
-RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_joins",
-                  "co_hold_steps", "cooperative_fitness", "team_size", "populations",
-                  "evaluations", "robot_steps", "wall_s")
-#: Columns a run finished by an older conevo may lack (left empty in ``results.csv``).
-COOPERATION_COLUMNS = ("cooperative_joins", "co_hold_steps", "cooperative_fitness")
+from conevo.validation import InputError, check_distinct, check_int_option
 
 
 def run_seed(study_seed: int, env: int, method: str, run: int) -> int:
-    """The seed of one run of a study (independent streams per env, method and run)."""
-    seq = np.random.SeedSequence([study_seed, env, METHODS.index(method), run])
+    """The seed of one run of a study (independent streams per env, method and run; the
+    method's word is its registered seed id, whatever order methods are listed in)."""
+    seq = np.random.SeedSequence([study_seed, env, method_spec(method).seed_id, run])
     return int(seq.generate_state(1, np.uint32)[0])
 
 
@@ -80,11 +76,11 @@ def execute_run(spec: dict[str, Any], profile: dict[str, Any]) -> dict[str, Any]
 def result_row(spec: RunSpec, final: dict[str, Any]) -> dict[str, Any]:
     """The ``results.csv`` row of a run from its ``final.json`` (a run finished by a conevo
     that did not record cooperation keeps its results, with empty cooperation columns)."""
-    lacking = [k for k in RESULT_COLUMNS[4:] if k not in final and k not in COOPERATION_COLUMNS]
+    lacking = [k for k in RESULT_COLUMNS[4:] if k not in final and k not in COOPERATION_KEYS]
     if lacking:
-        raise ValueError(f"damaged file {Path(spec.folder) / 'final.json'}: no {lacking[0]!r}")
+        raise InputError(f"damaged file {Path(spec.folder) / 'final.json'}: no {lacking[0]!r}")
     return {"env": spec.env, "method": spec.method, "run": spec.run, "seed": spec.seed,
-            **{k: final.get(k, "") if k in COOPERATION_COLUMNS else final[k]
+            **{k: final.get(k, "") if k in COOPERATION_KEYS else final[k]
                for k in RESULT_COLUMNS[4:]}}
 
 
@@ -98,9 +94,7 @@ class Study:
         check_distinct("--envs", envs)
         check_distinct("--methods", methods)
         for m in methods:
-            if m not in METHODS:
-                raise ValueError(f"unknown method {m!r}{did_you_mean(m, METHODS)}: choose "
-                                 f"from {', '.join(METHODS)}")
+            method_spec(m)
         for env in envs:
             resolve(profile, methods[0], env, 0)  # validates the profile for every cell
         for m in methods:
@@ -145,9 +139,9 @@ class Study:
             study = cls(record["profile"], envs, methods,
                         len(cells) // max(1, len(envs) * len(methods)), record["seed"], out)
         except (KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"damaged file {out / 'study.json'}: {exc}") from None
-        if study._record() != {k: v for k, v in without_seal(record).items() if k != "version"}:
-            raise ValueError(f"damaged file {out / 'study.json'}: its runs are not the grid "
+            raise InputError(f"damaged file {out / 'study.json'}: {exc}") from None
+        if study._record() != recorded(record):
+            raise InputError(f"damaged file {out / 'study.json'}: its runs are not the grid "
                              "of its environments, methods and seed")
         return study
 
@@ -185,7 +179,7 @@ class Study:
             try:
                 final = finished_result(Path(s.folder), identity)
             except EditedRun as exc:
-                raise ValueError(f"{exc}: {NEVER_OVERWRITTEN}") from None
+                raise InputError(f"{exc}: {NEVER_OVERWRITTEN}") from None
             except ValueError:
                 continue  # the run says why when it runs again
             rows[s.key] = result_row(s, final)
@@ -197,7 +191,7 @@ class Study:
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=RESULT_COLUMNS, lineterminator="\n")
         writer.writeheader()
-        for key in sorted(rows, key=lambda k: (k[0], METHODS.index(k[1]), k[2])):
+        for key in sorted(rows, key=lambda k: (k[0], method_spec(k[1]).seed_id, k[2])):
             writer.writerow(rows[key])
         atomic_write(self.results_path, buf.getvalue().encode())
 
@@ -242,7 +236,7 @@ def grid(stored: Any = None, profile: str | None = None, envs: list[int] | None 
         name = profile or "quick"
         return (apply_overrides(load_profile(name), overrides or {}),
                 list(ENVIRONMENTS) if envs is None else envs,
-                list(METHODS) if methods is None else methods,
+                list(method_names()) if methods is None else methods,
                 default_runs(name) if runs is None else runs, 0 if seed is None else seed)
     base = stored.profile if profile is None else load_profile(profile)
     return (apply_overrides(base, overrides or {}), stored.envs if envs is None else envs,

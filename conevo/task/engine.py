@@ -70,6 +70,7 @@ from conevo.task.outcome import Outcome, empty_outcome
 from conevo.task.params import TaskParams
 from conevo.task.rules import rule_tables
 from conevo.task.trials import Trials
+from conevo.validation import InputError
 
 Task = namedtuple("Task", [
     "iterations", "range2", "d_min2", "reach2", "robot_r", "block_r", "d_max", "zone_x",
@@ -707,8 +708,9 @@ def _simulate(task, env, nets, trials, out, shapes):
     ``shapes`` holds the shape of the network's working memory and the number of inputs.
     """
     team, robots, blocks, keys = trials
+    # Outcome.arrays(), in the order of outcome.LAYOUT
     (fitness, reward, shaping, team_fitness, grips, switches, hold_steps, connections,
-     connect_time, connect_required, connect_holders, co_hold_steps, cooperative_reward,
+     connect_time, connect_required, connect_holders, co_hold_steps, cooperative_fitness,
      robot_coop, evaluations, steps) = out
     work_rows, work_cols, n_inputs = shapes
     btype = env[0]
@@ -745,7 +747,7 @@ def _simulate(task, env, nets, trials, out, shapes):
                     got += _reward(task, btype[b])
             team_fitness[trial, life] = got / task.r_max
             co_hold_steps[trial, life] = np.int64(tally[CO_HOLD])
-            cooperative_reward[trial, life] = tally[COOP_REWARD] / task.r_max
+            cooperative_fitness[trial, life] = tally[COOP_REWARD] / task.r_max
             evaluations[trial, life] = np.int64(tally[EVALUATIONS])
             for i in range(n):
                 fitness[trial, life, i] = robot_log[i, FITNESS] / task.r_max
@@ -761,13 +763,10 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
     out = empty_outcome(trials.n_trials, trials.lifetimes, trials.slots, len(env.schema),
                         trials.n_robots)
     tables = rule_tables(env, params.build_mode)
-    arrays = (out.fitness, out.reward, out.shaping, out.team_fitness, out.grips, out.switches,
-              out.hold_steps, out.connections, out.connect_time, out.connect_required,
-              out.connect_holders, out.co_hold_steps, out.cooperative_reward,
-              out.robot_cooperative_joins, out.evaluations, out.steps)
+    arrays = out.arrays()
     if isinstance(nets, DenseNets):
         if nets.has_context:
-            raise ValueError("the task runs dense networks without a context layer")
+            raise InputError("the task runs dense networks without a context layer")
         batch = DenseBatch(nets.w_in, nets.b_hid, nets.w_out, nets.b_out, float(nets.slope))
         # every member's hidden units in one row, their outputs in another
         work = (2, lanes_for(trials.slots) * max(nets.n_hidden, nets.n_outputs))

@@ -9,16 +9,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from conevo.algorithms.neat import (
-    NEAT,
-    NEATConfig,
-    PhenotypeCache,
-    eligible_species,
-    offspring_counts,
-    speciate,
-    steer_threshold,
-    survivors,
-)
+from conevo.algorithms.neat import NEAT
+from conevo.algorithms.neat_config import NEATConfig
 from conevo.algorithms.neat_genome import (
     Innovations,
     UniformBuffer,
@@ -26,17 +18,53 @@ from conevo.algorithms.neat_genome import (
     add_node,
     add_sensor,
     align,
+    breed,
     compatibility,
-    crossover,
     make_genome,
-    mutate_weights,
     open_links,
     pack,
     reenable,
     split_candidate,
     toggle_enable,
 )
+from conevo.algorithms.neat_phenotype import PhenotypeCache
+from conevo.algorithms.neat_reproduction import offspring_counts, survivors
+from conevo.algorithms.neat_species import eligible_species, speciate, steer_threshold
 from conevo.networks import GraphNets
+
+
+def bred(parents, mom, dad, better=0, average=False, perturb=False, severe=False,
+         keep_disabled=0.75, picked_enabled=False, gene_prob=0.0, replace_prob=0.0,
+         noise="uniform", power=2.5, cap=None, clip=None, scheme="gene", rng=None):
+    """The one child of :func:`breed` (the production path, one compiled call per generation)
+    bred from ``parents[mom]`` and ``parents[dad]`` (``dad`` None: a copy of ``mom``)."""
+    packed = pack(list(parents))
+    n = parents[mom].size + (parents[dad].size if dad is not None else 0)
+    arrays = breed(packed["innov"], packed["src"], packed["dst"], packed["weight"],
+                   packed["enabled"], packed["start"], np.array([mom]),
+                   np.array([-1 if dad is None else dad]), np.array([better]),
+                   np.array([average]), np.array([perturb]), np.array([severe]),
+                   keep_disabled, picked_enabled, gene_prob, replace_prob, noise == "cauchy",
+                   power, np.inf if cap is None else cap, np.inf if clip is None else clip,
+                   scheme == "cpp", rng.random(5 * n))
+    first = parents[mom]
+    return make_genome(first.num_inputs, first.num_outputs, *arrays[:5])
+
+
+def crossover(a, b, fitness_a, fitness_b, average, keep_disabled, picked_enabled, rng):
+    """The crossover of ``a`` and ``b`` as :func:`breed` makes it, weights unmutated."""
+    better = 1 if fitness_a > fitness_b else (-1 if fitness_b > fitness_a else 0)
+    return bred((a, b), 0, 1, better, average, keep_disabled=keep_disabled,
+                picked_enabled=picked_enabled, rng=rng)
+
+
+def mutate_weights(g, gene_prob, replace_prob, noise, power, noise_cap, clip, rng,
+                   scheme="gene"):
+    """``g``'s weights mutated as :func:`breed` mutates a child copied from one parent."""
+    severe = scheme == "cpp" and rng.random() < 0.5
+    return bred((g,), 0, None, perturb=True, severe=severe, gene_prob=gene_prob,
+                replace_prob=replace_prob, noise=noise, power=power, cap=noise_cap, clip=clip,
+                scheme=scheme, rng=rng)
 
 # 2 sensors (0, 1), bias 2, output 3; hidden ids from 4.
 P, O = 2, 1
@@ -303,6 +331,7 @@ def test_toggle_enable_never_cuts_a_source_off_and_reenable_takes_the_oldest():
     assert reenable(full) is full
 
 
+@pytest.mark.slow
 def test_enable_mutations_reach_the_children():
     cfg = replace(NEATConfig.stanley2002(2, 2), pop_size=40, mutate_only_prob=1.0,
                   weight_mutate_prob=0.0, add_node_prob=0.0, add_link_prob=0.0,
@@ -386,6 +415,7 @@ def test_survival_threshold_keeps_at_least_one_parent():
 
 # --- the strategy -----------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_candidates_carry_the_species_of_each_genome():
     s = NEAT(replace(NEATConfig.stanley2002(2, 1), pop_size=60, compatibility_threshold=0.5),
              seed=2)
@@ -449,6 +479,7 @@ def fingerprint(s: NEAT) -> dict:
     replace(NEATConfig.stanley2002(2, 1), pop_size=60, add_node_prob=0.2, add_link_prob=0.2),
     NEATConfig(num_inputs=2, num_outputs=1, pop_size=40, initial_sensors=1, target_species=4),
 ], ids=["stanley2002", "paper"])
+@pytest.mark.slow
 def test_same_seed_same_run_and_checkpoints_continue_exactly(cfg):
     a = NEAT(cfg, seed=11)
     trail_a = run_generations(a, 12)
