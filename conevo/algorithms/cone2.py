@@ -27,7 +27,7 @@ biases; the gene count follows the :class:`~conevo.networks.DenseLayout`). A gen
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -42,6 +42,7 @@ from conevo.algorithms.base import (
 )
 from conevo.algorithms.esp import (
     Breeding,
+    LayoutRecord,
     breed,
     burst,
     init_neurons,
@@ -66,7 +67,7 @@ IMPROVEMENT = 1e-9
 
 
 @dataclass(frozen=True)
-class CONE2Config:
+class CONE2Config(LayoutRecord):
     """Hyper-parameters of :class:`CONE2`; :meth:`paper` gives Table III with decisions G."""
 
     layout: DenseLayout = DenseLayout(22, 10, 3)
@@ -117,15 +118,6 @@ class CONE2Config:
         own, breeding = split_overrides(overrides)
         return cls(layout=layout or DenseLayout(22, 10, 3), breeding=Breeding.paper(**breeding),
                    **own)
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON values only."""
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> CONE2Config:
-        return cls(**{**d, "layout": DenseLayout(**d["layout"]),
-                      "breeding": Breeding(**d["breeding"])})
 
 
 class CONE2(Strategy):

@@ -162,8 +162,23 @@ def split_overrides(overrides: dict[str, Any]) -> tuple[dict[str, Any], dict[str
     return {k: v for k, v in overrides.items() if k not in names}, breeding
 
 
+class LayoutRecord:
+    """The JSON round trip of a configuration that holds a ``layout`` (:class:`DenseLayout`)
+    and a ``breeding`` (:class:`Breeding`) beside plain values: ESP's and CONE-2's."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON values only."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Any:
+        """Inverse of :meth:`to_dict`."""
+        return cls(**{**d, "layout": DenseLayout(**d["layout"]),
+                      "breeding": Breeding(**d["breeding"])})
+
+
 @dataclass(frozen=True)
-class ESPConfig:
+class ESPConfig(LayoutRecord):
     """Hyper-parameters of :class:`ESP`; build one with :meth:`gomez` or :meth:`paper`."""
 
     #: Network shape; ``n_hidden`` is the (initial) number of sub-populations.
@@ -221,15 +236,6 @@ class ESPConfig:
                     adapt_size=False)
         return cls(layout=layout or DenseLayout(22, 10, 3), breeding=Breeding.paper(**breeding),
                    **{**base, **own})
-
-    def to_dict(self) -> dict[str, Any]:
-        """JSON values only."""
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> ESPConfig:
-        return cls(**{**d, "layout": DenseLayout(**d["layout"]),
-                      "breeding": Breeding(**d["breeding"])})
 
 
 class ESP(Strategy):
