@@ -24,8 +24,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from conevo.contract import COOPERATION_KEYS
-from conevo.storage import is_sealed
+from conevo.contract import COOPERATION_KEYS, load_record
+from conevo.storage import check_seal, is_sealed
+from conevo.validation import InputError
 
 
 def requirement(record: dict[str, Any], name: str) -> str | None:
@@ -44,6 +45,21 @@ def final_requirement(final: dict[str, Any], config: dict[str, Any]) -> str | No
         return "every final.json that records cooperation has carried one since finished " \
                "runs were sealed"
     return requirement(config, "config.json")
+
+
+def check_final_seal(folder: str | Path, final: dict[str, Any],
+                     config_keys: tuple[str, ...] = ()) -> dict[str, Any]:
+    """Check the seal of the run's ``final.json`` (read as ``final``) by the rule of
+    :func:`final_requirement`, the one place that tells a ``final.json`` of an older conevo,
+    and return the record of the ``config.json`` beside it (holding ``config_keys``): an
+    :class:`InputError` where that file is missing or damaged, a
+    :class:`~conevo.storage.SealError` naming what changed since the run finished."""
+    path = Path(folder) / "config.json"
+    if not path.exists():
+        raise InputError(f"{path} is missing")
+    config = load_record(path, config_keys)
+    check_seal(path.parent / "final.json", final, final_requirement(final, config))
+    return config
 
 
 def older_note(folder: str | Path, names: list[str]) -> str:

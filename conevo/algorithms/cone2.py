@@ -35,19 +35,17 @@ import numpy as np
 from conevo.algorithms.base import (
     Candidate,
     Candidates,
-    Strategy,
-    make_rng,
-    rng_from_state,
-    rng_state,
 )
 from conevo.algorithms.esp import (
     Breeding,
-    LayoutRecord,
+    SubPopulationConfig,
+    SubPopulations,
     breed,
     burst,
     init_neurons,
     mutate_genes,
     neuron_fitness,
+    optional_array,
     rank,
     split_overrides,
 )
@@ -67,7 +65,7 @@ IMPROVEMENT = 1e-9
 
 
 @dataclass(frozen=True)
-class CONE2Config(LayoutRecord):
+class CONE2Config(SubPopulationConfig):
     """Hyper-parameters of :class:`CONE2`; :meth:`paper` gives Table III with decisions G."""
 
     layout: DenseLayout = DenseLayout(22, 10, 3)
@@ -92,11 +90,7 @@ class CONE2Config(LayoutRecord):
 
     def __post_init__(self) -> None:
         owner = "CONE2Config"
-        if not isinstance(self.layout, DenseLayout):
-            fail_field(owner, "layout", self.layout, "a DenseLayout")
-        if not isinstance(self.breeding, Breeding):
-            fail_field(owner, "breeding", self.breeding, "a Breeding")
-        check_int(owner, "subpop_size", self.subpop_size, 2)
+        self.check_shared(owner)
         check_int(owner, "team_trials_per_generation", self.team_trials_per_generation)
         check_choice(owner, "credit", self.credit, ("individual", "team"))
         check_int(owner, "stagnation_generations", self.stagnation_generations)
@@ -108,7 +102,6 @@ class CONE2Config(LayoutRecord):
         check_positive(owner, "init_range", self.init_range)
         check_probability(owner, "growth_mutation_rate", self.growth_mutation_rate)
         check_bool(owner, "delta_on_stagnation_at_max", self.delta_on_stagnation_at_max)
-        self.breeding.check(owner, self.subpop_size, self.layout.neuron_genes)
 
     @classmethod
     def paper(cls, layout: DenseLayout | None = None, **overrides: Any) -> CONE2Config:
@@ -120,7 +113,7 @@ class CONE2Config(LayoutRecord):
                    **own)
 
 
-class CONE2(Strategy):
+class CONE2(SubPopulations):
     """CONE-2 as an ask/tell strategy: candidates are teams, one controller per population.
 
     ``ask()`` returns ``Candidates`` with ``nets`` holding ``trials x team_size`` controllers
@@ -129,24 +122,17 @@ class CONE2(Strategy):
     """
 
     name = "cone2"
+    config_class = CONE2Config
 
     def __init__(self, config: CONE2Config, seed: int | np.random.Generator = 0) -> None:
-        self.config = config
-        self._rng = make_rng(seed)
+        super().__init__(config, seed)
         lay = config.layout
         self._pops = init_neurons(
             self._rng, (config.initial_populations, lay.n_hidden, config.subpop_size,
                         lay.neuron_genes), config.init_range)
-        self._generation = 0
-        self._picks: np.ndarray | None = None
-        self._candidates: Candidates | None = None
         self._best_fitness: float | None = None
         self._best_team: np.ndarray | None = None  # [robots, n_hidden, genes]
         self._stagnation = 0
-
-    @property
-    def generation(self) -> int:
-        return self._generation
 
     @property
     def team_size(self) -> int:
@@ -242,26 +228,19 @@ class CONE2(Strategy):
 
     def state_dict(self) -> dict[str, Any]:
         return {
-            "strategy": self.name, "config": self.config.to_dict(), "rng": rng_state(self._rng),
-            "generation": self._generation, "populations": self._pops.copy(),
-            "picks": None if self._picks is None else self._picks.copy(),
+            **self._state_head(), "populations": self._pops.copy(),
             "best_fitness": self._best_fitness,
-            "best_team": None if self._best_team is None else self._best_team.copy(),
+            "best_team": optional_array(self._best_team, np.float64),
             "stagnation": self._stagnation,
         }
 
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> CONE2:
-        if state.get("strategy") != cls.name:
-            raise InputError(f"not a CONE-2 state: strategy={state.get('strategy')!r}")
-        self = cls(CONE2Config.from_dict(state["config"]), seed=0)
-        self._rng = rng_from_state(state["rng"])
-        self._generation = int(state["generation"])
+        self = cls._from_state_head(state)
         self._pops = np.array(state["populations"], dtype=np.float64)
-        self._picks = None if state["picks"] is None else np.array(state["picks"], dtype=np.int64)
-        best, team = state["best_fitness"], state["best_team"]
+        best = state["best_fitness"]
         self._best_fitness = None if best is None else float(best)
-        self._best_team = None if team is None else np.array(team, dtype=np.float64)
+        self._best_team = optional_array(state["best_team"], np.float64)
         self._stagnation = int(state["stagnation"])
         return self
 

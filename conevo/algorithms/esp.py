@@ -162,9 +162,19 @@ def split_overrides(overrides: dict[str, Any]) -> tuple[dict[str, Any], dict[str
     return {k: v for k, v in overrides.items() if k not in names}, breeding
 
 
-class LayoutRecord:
-    """The JSON round trip of a configuration that holds a ``layout`` (:class:`DenseLayout`)
-    and a ``breeding`` (:class:`Breeding`) beside plain values: ESP's and CONE-2's."""
+class SubPopulationConfig:
+    """What ESP's and CONE-2's configurations share: a ``layout`` (:class:`DenseLayout`), a
+    ``breeding`` (:class:`Breeding`) and a ``subpop_size`` beside plain values, their checks
+    and the JSON round trip."""
+
+    def check_shared(self, owner: str) -> None:
+        """``InputError`` naming ``owner`` unless the shared fields fit together."""
+        if not isinstance(self.layout, DenseLayout):
+            fail_field(owner, "layout", self.layout, "a DenseLayout")
+        if not isinstance(self.breeding, Breeding):
+            fail_field(owner, "breeding", self.breeding, "a Breeding")
+        check_int(owner, "subpop_size", self.subpop_size, 2)
+        self.breeding.check(owner, self.subpop_size, self.layout.neuron_genes)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON values only."""
@@ -178,7 +188,7 @@ class LayoutRecord:
 
 
 @dataclass(frozen=True)
-class ESPConfig(LayoutRecord):
+class ESPConfig(SubPopulationConfig):
     """Hyper-parameters of :class:`ESP`; build one with :meth:`gomez` or :meth:`paper`."""
 
     #: Network shape; ``n_hidden`` is the (initial) number of sub-populations.
@@ -199,11 +209,7 @@ class ESPConfig(LayoutRecord):
 
     def __post_init__(self) -> None:
         owner = "ESPConfig"
-        if not isinstance(self.layout, DenseLayout):
-            fail_field(owner, "layout", self.layout, "a DenseLayout")
-        if not isinstance(self.breeding, Breeding):
-            fail_field(owner, "breeding", self.breeding, "a Breeding")
-        check_int(owner, "subpop_size", self.subpop_size, 2)
+        self.check_shared(owner)
         check_int(owner, "trials_per_generation", self.trials_per_generation)
         check_positive(owner, "init_range", self.init_range)
         if self.burst_after is not None:
@@ -213,7 +219,6 @@ class ESPConfig(LayoutRecord):
             fail_field(owner, "adapt_size", self.adapt_size, "False when burst_after is None")
         if not is_real(self.lesion_threshold) or not 0.0 < self.lesion_threshold <= 1.0:
             fail_field(owner, "lesion_threshold", self.lesion_threshold, "a number in (0, 1]")
-        self.breeding.check(owner, self.subpop_size, self.layout.neuron_genes)
 
     @classmethod
     def gomez(cls, layout: DenseLayout, subpop_size: int = 20, **overrides: Any) -> ESPConfig:
@@ -238,20 +243,58 @@ class ESPConfig(LayoutRecord):
                    **{**base, **own})
 
 
-class ESP(Strategy):
-    """Enforced Sub-Populations as an ask/tell strategy (one network per candidate)."""
+class SubPopulations(Strategy):
+    """What ESP and CONE-2 share: a configuration, a seeded generator, the generation count,
+    the neuron picks of the generation asked, and the head of their checkpoints."""
 
-    name = "esp"
+    config_class: type[SubPopulationConfig]
 
-    def __init__(self, config: ESPConfig, seed: int | np.random.Generator = 0) -> None:
+    def __init__(self, config: Any, seed: int | np.random.Generator = 0) -> None:
         self.config = config
         self._rng = make_rng(seed)
-        lay = config.layout
-        self._neurons = init_neurons(
-            self._rng, (lay.n_hidden, config.subpop_size, lay.neuron_genes), config.init_range)
         self._generation = 0
         self._picks: np.ndarray | None = None
         self._candidates: Candidates | None = None
+
+    @property
+    def generation(self) -> int:
+        return self._generation
+
+    def _state_head(self) -> dict[str, Any]:
+        """The checkpoint entries every sub-population strategy has."""
+        return {"strategy": self.name, "config": self.config.to_dict(),
+                "rng": rng_state(self._rng), "generation": self._generation,
+                "picks": optional_array(self._picks, np.int64)}
+
+    @classmethod
+    def _from_state_head(cls, state: dict[str, Any]) -> Any:
+        """A strategy with the checkpoint head of ``state`` restored (the caller restores the
+        rest); ``InputError`` for another strategy's state."""
+        if state.get("strategy") != cls.name:
+            raise InputError(f"not a {cls.name} state: strategy={state.get('strategy')!r}")
+        self = cls(cls.config_class.from_dict(state["config"]), seed=0)
+        self._rng = rng_from_state(state["rng"])
+        self._generation = int(state["generation"])
+        self._picks = optional_array(state["picks"], np.int64)
+        return self
+
+
+def optional_array(value: Any, dtype: Any) -> np.ndarray | None:
+    """A fresh array of ``value``, or None for None (the optional arrays of a checkpoint)."""
+    return None if value is None else np.array(value, dtype=dtype)
+
+
+class ESP(SubPopulations):
+    """Enforced Sub-Populations as an ask/tell strategy (one network per candidate)."""
+
+    name = "esp"
+    config_class = ESPConfig
+
+    def __init__(self, config: ESPConfig, seed: int | np.random.Generator = 0) -> None:
+        super().__init__(config, seed)
+        lay = config.layout
+        self._neurons = init_neurons(
+            self._rng, (lay.n_hidden, config.subpop_size, lay.neuron_genes), config.init_range)
         #: ``evolve`` or ``lesion`` (the next ask evaluates the lesioned best network).
         self._mode = "evolve"
         self._pending: np.ndarray | None = None  # neuron fitness awaiting the lesion verdict
@@ -261,10 +304,6 @@ class ESP(Strategy):
         self._perf: list[float] = []  # phase-best fitness per generation since the last burst
 
     # -- the generation --------------------------------------------------------------------
-
-    @property
-    def generation(self) -> int:
-        return self._generation
 
     @property
     def n_hidden(self) -> int:
@@ -400,25 +439,18 @@ class ESP(Strategy):
                     f"{key}_neurons": None if r is None else r[1].copy()}
 
         return {
-            "strategy": self.name, "config": self.config.to_dict(), "rng": rng_state(self._rng),
-            "generation": self._generation, "neurons": self._neurons.copy(),
-            "picks": None if self._picks is None else self._picks.copy(), "mode": self._mode,
-            "pending": None if self._pending is None else self._pending.copy(),
+            **self._state_head(), "neurons": self._neurons.copy(), "mode": self._mode,
+            "pending": optional_array(self._pending, np.float64),
             **rec(self._best, "best"), **rec(self._phase, "phase"), **rec(self._delta, "delta"),
             "perf": [float(v) for v in self._perf],
         }
 
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> ESP:
-        if state.get("strategy") != cls.name:
-            raise InputError(f"not an ESP state: strategy={state.get('strategy')!r}")
-        self = cls(ESPConfig.from_dict(state["config"]), seed=0)
-        self._rng = rng_from_state(state["rng"])
-        self._generation = int(state["generation"])
+        self = cls._from_state_head(state)
         self._neurons = np.array(state["neurons"], dtype=np.float64)
-        self._picks = None if state["picks"] is None else np.array(state["picks"], dtype=np.int64)
         self._mode = str(state["mode"])
-        self._pending = None if state["pending"] is None else np.array(state["pending"], float)
+        self._pending = optional_array(state["pending"], np.float64)
 
         def rec(key: str) -> tuple[float, np.ndarray] | None:
             if state[f"{key}_fitness"] is None:

@@ -87,12 +87,12 @@ class NEAT(Strategy):
 
     name = "neat"
 
-    def __init__(self, cfg: NEATConfig, seed: int | np.random.Generator = 0) -> None:
-        self.cfg = cfg
+    def __init__(self, config: NEATConfig, seed: int | np.random.Generator = 0) -> None:
+        self.config = config
         self._rng = make_rng(seed)
-        self._innovations = Innovations(cfg.num_inputs, cfg.num_outputs)
+        self._innovations = Innovations(config.num_inputs, config.num_outputs)
         self._generation = 0
-        self._threshold = float(cfg.compatibility_threshold)
+        self._threshold = float(config.compatibility_threshold)
         self._next_species_id = 0
         self._best: Genome | None = None
         self._best_fitness = -math.inf
@@ -103,7 +103,7 @@ class NEAT(Strategy):
         self._packed: dict[str, np.ndarray] | None = None  # pack(population), once made
         self._population = self._initial_population()
         self._speciate(self._population)
-        self._phenotypes = PhenotypeCache(cfg.num_inputs, cfg.num_outputs, cfg.slope)
+        self._phenotypes = PhenotypeCache(config.num_inputs, config.num_outputs, config.slope)
         self._candidates: Candidates | None = None
 
     # --- the ask/tell interface --------------------------------------------------------------
@@ -129,16 +129,17 @@ class NEAT(Strategy):
         self._population = self._reproduce(f, members, counts, delta)
         self._generation += 1
         self._speciate(self._population)
-        if self.cfg.target_species is not None:
+        config = self.config
+        if config.target_species is not None:
             self._threshold = steer_threshold(self._threshold, len(self._species),
-                                              self.cfg.target_species, self.cfg.threshold_step,
-                                              self.cfg.threshold_min)
+                                              config.target_species, config.threshold_step,
+                                              config.threshold_min)
         self._candidates = None
 
     def best(self) -> Candidate:
         if self._best is None:
             raise InputError("best() needs at least one tell()")
-        return Candidate(GraphNets.from_specs([self._best.spec()], slope=self.cfg.slope),
+        return Candidate(GraphNets.from_specs([self._best.spec()], slope=self.config.slope),
                          np.zeros(1, np.int64))
 
     @property
@@ -174,7 +175,7 @@ class NEAT(Strategy):
         """``pop_size`` initial genomes, each drawing its sensors (if not all) and then its
         weights. With every sensor the genomes differ only in their weights, drawn as one
         block (the same stream) and laid over the first genome's genes."""
-        cfg, rng = self.cfg, self._rng
+        cfg, rng = self.config, self._rng
         p, o, r = cfg.num_inputs, cfg.num_outputs, cfg.initial_weight_range
         if cfg.initial_sensors is not None:
             return [initial_genome(p, o, rng.choice(p, cfg.initial_sensors, replace=False), r,
@@ -199,7 +200,7 @@ class NEAT(Strategy):
     def _offspring_counts(self, f: np.ndarray,
                           members: list[np.ndarray]) -> tuple[np.ndarray, bool]:
         """Offspring per species, and whether this generation is a delta-coding one."""
-        cfg = self.cfg
+        cfg = self.config
         pop = cfg.pop_size
         champion = int(np.argmax(f))
         if f.max() > self._highest:
@@ -232,7 +233,7 @@ class NEAT(Strategy):
 
         Child ``k`` of the generation (in species order, each species' elite first) is
         decided by row ``k`` of one block of uniforms (an elite's row goes unused)."""
-        cfg, pop = self.cfg, self._population
+        cfg, pop = self.config, self._population
         rng = UniformBuffer(self._rng)
         width = len(Draw) if cfg.toggle_enable_prob or cfg.reenable_prob else Draw.TOGGLE
         total = int(counts.sum())
@@ -270,7 +271,7 @@ class NEAT(Strategy):
         """The :class:`Plan` of the children of species ``species [n]``, decided by their rows
         of uniforms ``u [n, 10]`` (12 with the enable mutations), one column per
         :class:`Draw`."""
-        cfg, pop = self.cfg, self._population
+        cfg, pop = self.config, self._population
         n_pool = survivors(sizes, cfg.survival_threshold)
         pools = np.concatenate([m[:k] for m, k in zip(members, n_pool.tolist(), strict=True)])
         pool_start = np.cumsum(n_pool) - n_pool
@@ -315,7 +316,7 @@ class NEAT(Strategy):
                perturb: np.ndarray, rng: UniformBuffer) -> list[Genome]:
         """Crossover (``dad >= 0``) and weight mutation (``perturb``) of every planned child,
         in one :func:`breed` call."""
-        cfg = self.cfg
+        cfg = self.config
         packed = self._packed if self._packed is not None else pack(self._population)
         sizes = np.diff(packed["start"])
         n_u = 5 * int((sizes[mom] + np.where(dad >= 0, sizes[dad], 0)).sum())
@@ -336,7 +337,7 @@ class NEAT(Strategy):
 
     def _grow(self, g: Genome, ops: tuple[str, ...], rng: UniformBuffer) -> Genome:
         """Apply the structural and enable mutations ``ops`` in order."""
-        cfg, inn = self.cfg, self._innovations
+        cfg, inn = self.config, self._innovations
         r = cfg.initial_weight_range
         for op in ops:
             if op == "sensor":
@@ -353,7 +354,7 @@ class NEAT(Strategy):
 
     def _speciate(self, genomes: list[Genome]) -> None:
         """Assign ``genomes`` to species; empty species vanish, new ones get fresh ids."""
-        cfg = self.cfg
+        cfg = self.config
         reps = [sp.representative for sp in self._species]
         self._packed = pack(genomes)
         index = speciate(genomes, reps, cfg.excess_coeff, cfg.disjoint_coeff, cfg.weight_coeff,
@@ -377,7 +378,7 @@ class NEAT(Strategy):
         """JSON values plus NumPy arrays (the genomes, under dotted keys)."""
         state: dict[str, Any] = {
             "name": self.name,
-            "config": asdict(self.cfg),
+            "config": asdict(self.config),
             "rng": rng_state(self._rng),
             "generation": self._generation,
             "compatibility_threshold": self._threshold,
@@ -406,7 +407,7 @@ class NEAT(Strategy):
         known = {f.name for f in fields(NEATConfig)}
         cfg = NEATConfig(**{k: v for k, v in state["config"].items() if k in known})
         self = cls.__new__(cls)
-        self.cfg = cfg
+        self.config = cfg
         self._rng = rng_from_state(state["rng"])
         self._innovations = Innovations(cfg.num_inputs, cfg.num_outputs,
                                         int(state["next_innovation"]), int(state["next_node"]))

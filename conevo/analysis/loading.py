@@ -31,7 +31,7 @@ import numpy as np
 
 from conevo.contract import COOPERATION_KEYS, load_record
 from conevo.registry import method_names, method_spec
-from conevo.seals import final_requirement, older_note, requirement
+from conevo.seals import check_final_seal, older_note, requirement
 from conevo.storage import check_seal, is_sealed, read_csv
 from conevo.validation import InputError
 
@@ -245,9 +245,7 @@ def _check_unlisted(folder: Path, path: Path) -> None:
     if not final_path.exists():
         return
     try:
-        final = load_record(final_path)
-        check_seal(final_path, final, final_requirement(
-            final, load_record(folder / "config.json")))
+        check_final_seal(folder, load_record(final_path))
     except ValueError:
         return  # damaged: not finished (a resume of the study recreates or redoes it)
     raise InputError(f"{path} does not list {folder.name}, which has finished: resume the "
@@ -260,8 +258,7 @@ def _load_run(folder: Path, key: tuple[int, str, int]) -> tuple[RunResult, dict[
     if not final_path.exists():
         raise InputError(f"{final_path} is missing but results.csv lists the run as finished")
     final = load_record(final_path, FINAL_FIELDS)
-    record = load_record(folder / "config.json", ("config",))
-    check_seal(final_path, final, final_requirement(final, record))
+    record = check_final_seal(folder, final, ("config",))
     if (final["env"], final["method"]) != key[:2]:
         raise InputError(f"{final_path} belongs to env {final['env']} {final['method']}, "
                          f"not to the run {key} of results.csv")

@@ -5,8 +5,6 @@ how many evaluations each needs against the published figures (the speed of cone
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from typing import Any
 
 from conevo.benchmarks.runner import (
@@ -18,7 +16,7 @@ from conevo.benchmarks.runner import (
     benchmark,
     split_settings,
 )
-from conevo.cli.options import add_command, parse_assignments
+from conevo.cli.options import add_command, add_json_flag, parse_assignments, print_json
 from conevo.validation import check_int_option
 
 
@@ -36,7 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="independent runs (default: the publication's: "
                         + ", ".join(f"{k} {v}" for k, v in DEFAULT_RUNS.items()) + ")")
     p.add_argument("--seed", type=int, default=0, help="base seed of the runs (default: 0)")
-    p.add_argument("--json", action="store_true", help="print the results as JSON on stdout")
+    add_json_flag(p, "the results as JSON on stdout")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="change the preset: neat.FIELD or esp.FIELD (a field of the "
                         "algorithm's configuration), task.OPTION (all: budget; dpv, dpnv: "
@@ -68,9 +66,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
 
         result = benchmark(args.task, args.algo, runs, args.seed, progress=advance,
                            overrides=overrides, task_options=options)
-    if args.json:
-        sys.stdout.write(json.dumps(result, indent=2) + "\n")
-    else:
+    if not print_json(args, result):
         Console().print(table(result))
     return 0
 

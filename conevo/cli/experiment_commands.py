@@ -18,11 +18,13 @@ from conevo.cli.analysis_commands import print_verdicts
 from conevo.cli.options import (
     PROFILE_HELP,
     add_command,
+    add_json_flag,
     add_set_argument,
     as_set_value,
     int_list,
     name_list,
     parse_assignments,
+    print_json,
     progress_bar,
 )
 from conevo.registry import method_names, method_spec
@@ -51,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_set_argument(p, "run, task, cone2, neat")
     p.add_argument("--resume", action="store_true", help=RESUME_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_json_flag(p, "the summary as JSON")
     p.set_defaults(func=cmd_evolve)
 
     p = add_command(sub, "study", "a grid of runs: environments x methods x runs",
@@ -105,7 +107,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="colour robots by their labels over the run's evaluation (default) "
                         "or over the replayed lifetime")
     p.add_argument("--frames", type=int, default=200, help="frames of the GIF (default 200)")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    add_json_flag(p)
     p.set_defaults(func=cmd_replay)
 
     p = add_command(sub, "options", "list every --set key with its value under a profile",
@@ -117,7 +119,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     ["conevo options", "conevo options --profile first",
                      "conevo options --json"])
     p.add_argument("--profile", default="quick", help=PROFILE_HELP)
-    p.add_argument("--json", action="store_true", help="print JSON")
+    add_json_flag(p)
     p.set_defaults(func=cmd_options)
 
 
@@ -208,8 +210,7 @@ def cmd_options(args: argparse.Namespace) -> int:
     from conevo.task.params import CHOICES, model_names
 
     values = profile_values(args.profile)
-    if args.json:
-        print(json.dumps(values, indent=2))
+    if print_json(args, values):
         return 0
     choices = {**{f"task.{k}": ", ".join(v) for k, v in CHOICES.items()},
                "task.model": model_names()}
@@ -229,8 +230,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
 
     gif = args.gif or f"replay-{Path(args.run_dir).resolve().name}.gif"
     result = replay(args.run_dir, gif, seed=args.seed, labels=args.labels, frames=args.frames)
-    if args.json:
-        print(json.dumps(result, indent=2))
+    if print_json(args, result):
         return 0
     print(f"env {result['env']} {result['method']}, {result['scene']}: team fitness "
           f"{result['team_fitness']:.3f}, {result['connections']} connections in "

@@ -8,6 +8,7 @@ grammar of :mod:`conevo.overrides`, applied by the library function a command ca
 from __future__ import annotations
 
 import argparse
+import json
 import textwrap
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -32,11 +33,26 @@ def add_command(sub: argparse._SubParsersAction, name: str, summary: str, about:
     return sub.add_parser(name, description=description, epilog=epilog, **kwargs)
 
 
-def model_help(default: str) -> str:
-    """The help of a ``--model`` option: every reading, and the default."""
+def add_json_flag(p: argparse.ArgumentParser, what: str = "JSON") -> None:
+    """The ``--json`` flag of a command that prints a result."""
+    p.add_argument("--json", action="store_true", help=f"print {what}")
+
+
+def print_json(args: argparse.Namespace, value: Any) -> bool:
+    """Print ``value`` as indented JSON when ``--json`` was given; whether it was."""
+    if args.json:
+        print(json.dumps(value, indent=2))
+    return bool(args.json)
+
+
+def add_task_options(p: argparse.ArgumentParser, model: str | None, default: str) -> None:
+    """``--model`` (a reading, default ``model``, described as ``default``) and ``--set`` of
+    the task's keys: the options of a command that runs the task alone."""
     from conevo.task.params import model_names
 
-    return f"model reading: {model_names()} (default {default})"
+    p.add_argument("--model", default=model,
+                   help=f"model reading: {model_names()} (default {default})")
+    add_set_argument(p, "task")
 
 
 def parse_value(text: str) -> Any:

@@ -11,10 +11,16 @@ and ESP need on the classic problems.)
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
-from conevo.cli.options import add_command, add_set_argument, model_help, parse_assignments
+from conevo.cli.options import (
+    add_command,
+    add_json_flag,
+    add_set_argument,
+    add_task_options,
+    parse_assignments,
+    print_json,
+)
 from conevo.registry import method_names
 
 ENGINE_HELP = "engine throughput at paper settings, in robot-steps per second"
@@ -60,7 +66,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "population.npz)")
     p.add_argument("--repeats", type=int, default=1, help="generations from the same state; "
                    "the fastest of each phase is reported (default 1)")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    add_json_flag(p)
     p.set_defaults(func=cmd_speed_fixture)
     # the former names still work, unlisted
     engine_arguments(add_command(sub, "bench", ENGINE_HELP, ENGINE_ABOUT, ENGINE_EXAMPLES,
@@ -76,9 +82,8 @@ def engine_arguments(p: argparse.ArgumentParser) -> None:
                    help="iterations per lifetime (default 3000)")
     p.add_argument("--env", type=int, default=3, help="environment (default 3)")
     p.add_argument("--repeats", type=int, default=1, help="engine runs; the best is reported")
-    p.add_argument("--model", default="literal", help=model_help("literal"))
-    add_set_argument(p, "task")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    add_task_options(p, "literal", "literal")
+    add_json_flag(p)
     p.set_defaults(func=cmd_speed_engine)
 
 
@@ -90,7 +95,7 @@ def generation_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--warm", type=int, default=1, help="untimed generations first (default 1)")
     add_set_argument(p, "run, task, cone2, neat")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    add_json_flag(p)
     p.set_defaults(func=cmd_speed_generation)
 
 
@@ -100,8 +105,7 @@ def cmd_speed_engine(args: argparse.Namespace) -> int:
     result = engine_speed(args.env, args.trials, args.robots, args.iterations, args.repeats,
                           args.model, parse_assignments(args.set),
                           announce=lambda text: print(text, file=sys.stderr))
-    if args.json:
-        print(json.dumps(result, indent=2))
+    if print_json(args, result):
         return 0
     print(f"engine     {result['robot_steps_per_s'] / 1e6:8.2f} M robot-steps/s "
           f"({result['threads']} threads, compile/load {result['compile_s']:.1f} s)")
@@ -115,8 +119,7 @@ def cmd_speed_fixture(args: argparse.Namespace) -> int:
     from conevo.experiments.timing import fixture_speed
 
     result = fixture_speed(args.fixture, args.repeats)
-    if args.json:
-        print(json.dumps(result, indent=2))
+    if print_json(args, result):
         return 0
     print(f"{result['method']} env {result['env']} ({result['model']}), generation "
           f"{result['generation']}: {result['team_trials']} team trials of "
@@ -136,8 +139,7 @@ def cmd_speed_generation(args: argparse.Namespace) -> int:
 
     result = generation_speed(args.method, args.env, args.profile, args.seed, args.warm,
                               parse_assignments(args.set))
-    if args.json:
-        print(json.dumps(result, indent=2))
+    if print_json(args, result):
         return 0
     print(f"{args.method}: {result['team_trials']} team trials of {result['team_size']} "
           f"robots, {result['robot_steps'] / 1e6:.1f} M robot-steps")

@@ -48,11 +48,10 @@ from conevo.experiments.methods import make_method
 from conevo.experiments.provenance import git_commit, software_stack, stack_changes
 from conevo.experiments.resume import flatten, read_record, refuse_changes
 from conevo.experiments.teamfile import load_team, save_team
-from conevo.seals import final_requirement, older_note
+from conevo.seals import check_final_seal, older_note
 from conevo.storage import (
     SealError,
     atomic_write,
-    check_seal,
     is_sealed,
     output_folder,
     output_path,
@@ -157,11 +156,8 @@ def finished_result(folder: Path, identity: dict[str, Any]) -> dict[str, Any]:
     if not team.exists():
         raise InputError(f"{team} is missing")
     load_team(team)
-    config = folder / "config.json"
-    if not config.exists():
-        raise InputError(f"{config} is missing")
     try:
-        check_seal(path, final, final_requirement(final, load_record(config)))
+        check_final_seal(folder, final)
     except SealError as exc:
         if exc.path.name == "metrics.csv":
             raise StaleMetrics(str(exc), final) from None

@@ -17,7 +17,7 @@ from conevo.task.simulation import NAMED_CONTROLLERS, simulate_team
 from conevo.validation import did_you_mean
 
 
-def simulate(env_id: int, controller: str, robots: int = 10, epochs: int = 1, seed: int = 0,
+def simulate(env_id: int, controller: str, robots: int = 10, lifetimes: int = 1, seed: int = 0,
              model: str | None = None, overrides: Mapping[str, Any] | None = None,
              gif: str | Path | None = None) -> dict[str, Any]:
     """:func:`~conevo.task.simulation.simulate_team` for ``controller``: a name of
@@ -26,7 +26,7 @@ def simulate(env_id: int, controller: str, robots: int = 10, epochs: int = 1, se
     overrides = overrides or {}
     if controller in NAMED_CONTROLLERS:
         return simulate_team(task_params(overrides, model), env_id, controller,
-                             robots, epochs, seed, gif=gif)
+                             robots, lifetimes, seed, gif=gif)
     if not Path(controller).exists():
         raise FileNotFoundError(f"no controller or team file {controller!r}"
                                 f"{did_you_mean(controller, NAMED_CONTROLLERS)}: give "
@@ -34,5 +34,5 @@ def simulate(env_id: int, controller: str, robots: int = 10, epochs: int = 1, se
                                 "fittest_team.npz")
     saved = load_team(Path(controller))
     params = task_params(overrides, model, base=saved.params)
-    return simulate_team(params, env_id, controller, robots, epochs, seed,
+    return simulate_team(params, env_id, controller, robots, lifetimes, seed,
                          team=(saved.nets, saved.rows_for(robots)), gif=gif)

@@ -22,6 +22,7 @@ import numba
 import numpy as np
 
 from conevo.networks.activation import check_slope, sigmoid, sigmoid_ufunc
+from conevo.networks.stateful import StatefulNet
 from conevo.networks.stored import check_finite, stored_array, stored_scalar
 from conevo.validation import InputError
 
@@ -169,29 +170,20 @@ class DenseNets:
         return nets
 
 
-class DenseNet:
-    """One dense network that keeps its hidden state between :meth:`activate` calls."""
+class DenseNet(StatefulNet):
+    """One dense network whose state is its hidden activations of the last step (the context
+    of the next step)."""
 
     def __init__(self, nets: DenseNets) -> None:
-        if nets.size != 1:
-            raise InputError("DenseNet wraps a batch of exactly one network")
-        self.nets = nets
-        self.hidden = np.zeros(nets.n_hidden)
-        self.reset()
-
-    def reset(self) -> None:
-        """Forget the context (hidden activations of the previous step)."""
-        self.hidden[:] = 0.0
+        super().__init__(nets, np.zeros(nets.n_hidden))
 
     def activate(self, x: np.ndarray) -> np.ndarray:
         """One step: inputs ``[I]`` to outputs ``[O]``."""
-        x = np.ascontiguousarray(x, dtype=np.float64)
-        if x.shape != (self.nets.n_inputs,):
-            raise InputError(f"expected {self.nets.n_inputs} inputs, got shape {x.shape}")
-        out = np.empty(self.nets.n_outputs)
+        x = self.inputs(x)
         n = self.nets
+        out = np.empty(n.n_outputs)
         dense_forward(n.w_in[0], n.w_ctx[0], n.b_hid[0], n.w_out[0], n.b_out[0], n.slope,
-                      x, self.hidden, out, np.empty(n.n_hidden))
+                      x, self.state, out, np.empty(n.n_hidden))
         return out
 
 

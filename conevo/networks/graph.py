@@ -24,6 +24,7 @@ import numba
 import numpy as np
 
 from conevo.networks.activation import check_slope, sigmoid
+from conevo.networks.stateful import StatefulNet
 from conevo.networks.stored import check_finite, stored_array, stored_scalar
 from conevo.validation import InputError
 
@@ -276,30 +277,21 @@ class GraphNets:
         return nets
 
 
-class GraphNet:
-    """One graph network that keeps its activations between :meth:`activate` calls."""
+class GraphNet(StatefulNet):
+    """One graph network whose state is every node's activation (row 0 of ``state``)."""
 
     def __init__(self, nets: GraphNets) -> None:
-        if nets.size != 1:
-            raise InputError("GraphNet wraps a batch of exactly one network")
-        self.nets = nets
-        self.act = np.zeros((1, nets.n_slots))
-
-    def reset(self) -> None:
-        """Set every activation back to 0."""
-        self.act[:] = 0.0
+        super().__init__(nets, np.zeros((1, nets.n_slots)))
 
     def activate(self, x: np.ndarray) -> np.ndarray:
         """One step: inputs ``[P]`` to outputs ``[O]``."""
-        x = np.asarray(x, dtype=np.float64)
+        x = self.inputs(x)
         n = self.nets
-        if x.shape != (n.n_inputs,):
-            raise InputError(f"expected {n.n_inputs} inputs, got shape {x.shape}")
-        self.act[0, : n.n_inputs] = x
-        self.act[0, n.n_inputs] = 1.0
+        self.state[0, : n.n_inputs] = x
+        self.state[0, n.n_inputs] = 1.0
         graph_forward_row(n.order, n.n_compute, n.in_start, n.in_src, n.in_w, n.slope, 0,
-                          self.act, 0)
-        return self.act[0, n.output_slots].copy()
+                          self.state, 0)
+        return self.state[0, n.output_slots].copy()
 
 
 @numba.njit(cache=True, error_model="numpy")

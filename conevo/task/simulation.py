@@ -32,14 +32,14 @@ NAMED_CONTROLLERS = ("scripted", "scripted-solo", "random")
 
 
 def simulate_team(params: TaskParams, env_id: int, controller: str, robots: int = 10,
-                  epochs: int = 1, seed: int = 0,
+                  lifetimes: int = 1, seed: int = 0,
                   team: tuple[DenseNets | GraphNets, np.ndarray] | None = None,
                   gif: str | Path | None = None) -> dict[str, Any]:
-    """``robots`` robots of ``controller`` for ``epochs`` lifetimes drawn from ``seed``, as
+    """``robots`` robots of ``controller`` for ``lifetimes`` lifetimes drawn from ``seed``, as
     JSON values; ``team`` gives the networks and rows of a controller that is not named."""
     env = get_environment(env_id)
     check_int_option("robots", robots)
-    check_int_option("epochs", epochs)
+    check_int_option("lifetimes", lifetimes)
     check_int_option("seed", seed, 0)
     if (team is None) != (controller in NAMED_CONTROLLERS):
         raise InputError(f"controller {controller!r}: give networks for it, or one of "
@@ -47,11 +47,11 @@ def simulate_team(params: TaskParams, env_id: int, controller: str, robots: int 
     if gif:
         check_gif_path(gif)
     check_placeable(params, env, robots)
-    check_fits(batch_bytes(env, 1, epochs, robots)
+    check_fits(batch_bytes(env, 1, lifetimes, robots)
                + (recording_bytes(env, params.iterations, robots) if gif else 0),
-               f"--epochs {epochs:,} with --robots {robots:,}")
+               f"--lifetimes {lifetimes:,} with --robots {robots:,}")
     rng = np.random.default_rng(seed)
-    scen = draw_scenarios(params, env, robots, epochs, rng)
+    scen = draw_scenarios(params, env, robots, lifetimes, rng)
     recorder = Recorder() if gif else None
     if controller.startswith("scripted"):
         trials = Trials.build(np.zeros((1, robots), np.int64), scen)
@@ -65,7 +65,7 @@ def simulate_team(params: TaskParams, env_id: int, controller: str, robots: int 
             first = Scenarios(scen.robots[:1], scen.blocks[:1], scen.keys[:1])
             reference.simulate(params, env, nets, Trials.build(rows[None, :], first),
                                recorder=recorder)
-    result = {"env": env.id, "controller": controller, "robots": robots, "epochs": epochs,
+    result = {"env": env.id, "controller": controller, "robots": robots, "lifetimes": lifetimes,
               "seed": seed, "model": params.model, "task_options": params.to_dict(),
               **lifetime_summary(out)}
     if recorder is not None:
@@ -78,7 +78,7 @@ def lifetime_summary(out: Outcome) -> dict[str, Any]:
     """What the one team trial of ``out`` did, per robot and per lifetime."""
     return {
         "team_fitness": float(out.team_fitness.mean()),
-        "team_fitness_per_epoch": out.team_fitness[0].tolist(),
+        "team_fitness_per_lifetime": out.team_fitness[0].tolist(),
         "robot_fitness": out.reward[0].mean(axis=0).tolist(),
         "robot_fitness_decayed": out.fitness[0].mean(axis=0).tolist(),
         "grips": {t: out.grips[0, :, :, k].sum(axis=0).tolist() for k, t in enumerate("ABC")},

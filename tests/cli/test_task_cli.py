@@ -18,7 +18,7 @@ def test_envs_json(conevo):
 
 @pytest.mark.slow
 def test_simulate_json_reports_cooperation(conevo):
-    code, out, _ = conevo("simulate", "--env", "6", "--controller", "scripted", "--epochs",
+    code, out, _ = conevo("simulate", "--env", "6", "--controller", "scripted", "--lifetimes",
                           "1", "--json")
     result = json.loads(out)
     assert code == 0 and result["team_fitness"] == 1.0
@@ -26,6 +26,7 @@ def test_simulate_json_reports_cooperation(conevo):
     assert result["joins_by_robots_required"] == [[1, 9, 0]]
     assert result["cooperative_joins"] == [9] and result["co_hold_steps"][0] > 0
     assert sum(result["robot_cooperative_joins"]) >= 18
+    # --epochs, the paper's word and the option's former name, is the same option
     code, out, _ = conevo("simulate", "--env", "6", "--controller", "scripted-solo",
                           "--epochs", "1", "--json")
     result = json.loads(out)
@@ -47,7 +48,7 @@ def test_a_reader_that_goes_away_is_no_error():
 def test_simulate_scripted_json_and_gif(conevo, tmp_path):
     gif = tmp_path / "team.gif"
     code, out, _ = conevo("simulate", "--env", "1", "--controller", "scripted",
-                       "--robots", "10", "--epochs", "1", "--seed", "0", "--json",
+                       "--robots", "10", "--lifetimes", "1", "--seed", "0", "--json",
                        "--gif", str(gif))
     result = json.loads(out)
     assert code == 0 and result["team_fitness"] >= 0.99
@@ -57,7 +58,7 @@ def test_simulate_scripted_json_and_gif(conevo, tmp_path):
 
 
 def test_simulate_random_is_reproducible(conevo):
-    args = ("simulate", "--env", "3", "--controller", "random", "--robots", "3", "--epochs",
+    args = ("simulate", "--env", "3", "--controller", "random", "--robots", "3", "--lifetimes",
             "2", "--seed", "4", "--set", "iterations=200", "--json")
     _, first, _ = conevo(*args)
     _, second, _ = conevo(*args)

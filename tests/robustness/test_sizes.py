@@ -36,8 +36,8 @@ CASES = [
      "1000 robots"),
     (["study", "--profile", "smoke", "--envs", "1", "--set", "max_robots=5000"], "max_robots"),
     (["simulate", "--env", "1", "--controller", "scripted", "--robots", "3000"], "3000 robots"),
-    (["simulate", "--env", "1", "--controller", "random", "--epochs", "1000000000000"],
-     "--epochs"),
+    (["simulate", "--env", "1", "--controller", "random", "--lifetimes", "1000000000000"],
+     "--lifetimes"),
     (["bench", "--trials", "1000000000000"], "team trials"),
     (["bench", "--iterations", "1000000000"], "iterations"),
 ]
