@@ -15,6 +15,8 @@ from __future__ import annotations
 import csv
 import io
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -71,6 +73,14 @@ def execute_run(spec: dict[str, Any], profile: dict[str, Any]) -> dict[str, Any]
     cfg = resolve(profile, s.method, s.env, s.seed)
     final = Run(cfg, Path(s.folder)).execute(resume=True)
     return result_row(s, final)
+
+
+def execute_tagged(item: tuple[int, dict[str, Any], dict[str, Any]], shared: Any = None
+                   ) -> tuple[int, dict[str, Any]]:
+    """:func:`execute_run` of a run tagged with the index of its study, for executors that run
+    the runs of several studies at once (a sweep); ``item`` is (index, spec, profile)."""
+    index, spec, profile = item
+    return index, execute_run(spec, profile)
 
 
 def result_row(spec: RunSpec, final: dict[str, Any]) -> dict[str, Any]:
@@ -195,11 +205,13 @@ class Study:
             writer.writerow(rows[key])
         atomic_write(self.results_path, buf.getvalue().encode())
 
-    def execute(self, executor, resume: bool = False, progress=None,
-                start_runs: bool = True) -> list[dict[str, Any]]:
-        """Run every unfinished cell with ``executor``, then evaluate the controls; returns the
-        sorted results rows. ``start_runs=False`` evaluates the controls of the runs finished
-        so far and starts none (to report a study in progress; a later call finishes it)."""
+    @contextmanager
+    def session(self, resume: bool = False, progress=None,
+                start_runs: bool = True) -> Iterator[StudySession]:
+        """The study held open for running: its folder locked, ``study.json`` written or
+        checked, the finished runs read and ``results.csv`` written from them. The session's
+        ``todo`` are the runs to start (none with ``start_runs=False``); whoever runs them hands
+        each row to :meth:`StudySession.add` and ends with :meth:`StudySession.finish`."""
         output_folder(self.out)
         with FolderLock(self.out, ("controls", "runs", *(Path(s.folder).relative_to(self.out)
                                                           for s in self.specs))):
@@ -210,19 +222,53 @@ class Study:
             clear_leftovers(*(Path(s.folder) for s in self.specs if s.key in rows))
             self.write_results(rows)
             todo = [s for s in self.specs if s.key not in rows] if start_runs else []
-            if progress is not None:
-                progress(len(rows), len(self.specs))
-            for row in executor.run(execute_run, [asdict(s) for s in todo], self.profile):
-                rows[(row["env"], row["method"], row["run"])] = row
-                self.write_results(rows)
-                if progress is not None:
-                    progress(len(rows), len(self.specs))
-            older = [*([] if is_sealed(record) else ["study.json"]), *older,
-                     *study_controls(self.profile, self.specs, self.seed, self.out, record)]
-            if older:
-                sys.stderr.write(older_note(self.out, older))
-            return read_results(self.results_path)
+            session = StudySession(self, record, rows, older, todo, progress)
+            session.report_progress()
+            yield session
 
+    def execute(self, executor, resume: bool = False, progress=None,
+                start_runs: bool = True) -> list[dict[str, Any]]:
+        """Run every unfinished cell with ``executor``, then evaluate the controls; returns the
+        sorted results rows. ``start_runs=False`` evaluates the controls of the runs finished
+        so far and starts none (to report a study in progress; a later call finishes it)."""
+        with self.session(resume, progress, start_runs) as session:
+            for row in executor.run(execute_run, [asdict(s) for s in session.todo],
+                                    self.profile):
+                session.add(row)
+            return session.finish()
+
+
+@dataclass
+class StudySession:
+    """A study held open by :meth:`Study.session`: its finished rows, and the runs to do."""
+
+    study: Study
+    record: dict[str, Any]
+    rows: dict[tuple[int, str, int], dict[str, Any]]
+    older: list[str]
+    todo: list[RunSpec]
+    progress: Any = None
+
+    def report_progress(self) -> None:
+        if self.progress is not None:
+            self.progress(len(self.rows), len(self.study.specs))
+
+    def add(self, row: dict[str, Any]) -> None:
+        """A run's results row: kept, and ``results.csv`` rewritten with it."""
+        self.rows[(row["env"], row["method"], row["run"])] = row
+        self.study.write_results(self.rows)
+        self.report_progress()
+
+    def finish(self) -> list[dict[str, Any]]:
+        """Evaluate the controls of the finished runs, name the files an older conevo left
+        without a seal, and return the sorted results rows."""
+        study = self.study
+        older = [*([] if is_sealed(self.record) else ["study.json"]), *self.older,
+                 *study_controls(study.profile, study.specs, study.seed, study.out,
+                                 self.record)]
+        if older:
+            sys.stderr.write(older_note(study.out, older))
+        return read_results(study.results_path)
 
 def grid(stored: Any = None, profile: str | None = None, envs: list[int] | None = None,
          methods: list[str] | None = None, runs: int | None = None, seed: int | None = None,

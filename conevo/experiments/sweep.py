@@ -19,13 +19,15 @@ from __future__ import annotations
 
 import copy
 import re
+from contextlib import ExitStack
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 from conevo.experiments.config import concrete_model
 from conevo.experiments.folders import refuse_links
 from conevo.experiments.resume import flatten, read_record, write_or_check
-from conevo.experiments.study import Study, grid, grid_options
+from conevo.experiments.study import Study, StudySession, execute_tagged, grid, grid_options
 from conevo.registry import method_names
 from conevo.storage import output_folder, output_path, parse_toml, read_text
 from conevo.task.params import MODELS, TaskParams
@@ -232,14 +234,22 @@ class Sweep:
         output_folder(self.out)
         refuse_links(self.out, ["readings", *(Path("readings") / n for n in self.studies)])
         self.prepare(resume)
-        done = 0
-        for study in self.studies.values():
-            base = done
+        # every reading's runs go to the executor at once, so no core waits for the last run
+        # of one reading while the next reading's could start
+        with ExitStack() as stack:
+            sessions: list[StudySession] = []
 
-            def step(finished: int, total: int, base: int = base) -> None:
+            def step(*_: int) -> None:
                 if progress is not None:
-                    progress(base + finished, self.total_runs)
+                    progress(sum(len(s.rows) for s in sessions), self.total_runs)
 
-            study.execute(executor, resume=resume, progress=step)
-            done += len(study.specs)
+            for study in self.studies.values():
+                sessions.append(stack.enter_context(study.session(resume, step)))
+            step()
+            items = [(k, asdict(spec), session.study.profile)
+                     for k, session in enumerate(sessions) for spec in session.todo]
+            for k, row in executor.run(execute_tagged, items, None):
+                sessions[k].add(row)
+            for session in sessions:
+                session.finish()
         return write_summary(self.out, list(self.readings))

@@ -106,3 +106,32 @@ def test_the_first_reading_stays_the_baseline_after_a_resume(tmp_path):
     with open(tmp_path / "gaps.csv") as f:
         gaps = list(csv.DictReader(f))
     assert gaps[0]["reading"] == "sigmoid_slope" and float(gaps[0]["cone2_change"]) == 0
+
+
+class CountingExecutor(SerialExecutor):
+    """A serial executor that records the items of each ``run`` call."""
+
+    def __init__(self) -> None:
+        self.calls: list[int] = []
+
+    def run(self, fn, items, shared):
+        self.calls.append(len(items))
+        yield from super().run(fn, items, shared)
+
+
+def test_every_readings_runs_go_to_the_executor_at_once(tmp_path):
+    """One pool for the whole sweep (no core idles at the end of each reading), and each
+    reading's results are those of its study run alone, row for row."""
+    readings = load_readings("literal,sigmoid_slope")
+    sweep = Sweep(load_profile("smoke"), readings, [1], ["cone2", "neat"], 1, 3, tmp_path / "s")
+    counting = CountingExecutor()
+    sweep.execute(counting)
+    assert counting.calls == [4]
+    alone = sweep.studies["sigmoid_slope"]
+    alone = type(alone)(alone.profile, alone.envs, alone.methods, alone.runs, alone.seed,
+                        tmp_path / "alone")
+    rows = alone.execute(SerialExecutor())
+    with open(tmp_path / "s" / "readings" / "sigmoid_slope" / "results.csv") as f:
+        pooled = list(csv.DictReader(f))
+    assert [{k: v for k, v in r.items() if k != "wall_s"} for r in pooled] == \
+        [{k: str(v) for k, v in r.items() if k != "wall_s"} for r in rows]
