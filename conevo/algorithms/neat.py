@@ -152,10 +152,6 @@ class NEAT(Strategy):
         return tuple(self._population)
 
     @property
-    def best_genome(self) -> Genome | None:
-        return self._best
-
-    @property
     def species_count(self) -> int:
         return len(self._species)
 

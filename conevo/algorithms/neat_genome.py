@@ -96,17 +96,6 @@ class Genome:
         """Sensor ids (inputs ``0 .. P-1``) the genome uses."""
         return np.unique(self.src[self.src < self.num_inputs])
 
-    @property
-    def num_enabled(self) -> int:
-        """Enabled connections: the links of the network."""
-        return int(self.enabled.sum())
-
-    @property
-    def num_hidden(self) -> int:
-        """Hidden nodes of the network (those that an enabled link touches)."""
-        ends = np.concatenate([self.src[self.enabled], self.dst[self.enabled]])
-        return int(np.unique(ends[ends >= self.first_hidden]).shape[0])
-
     def spec(self) -> GraphSpec:
         """The network: every enabled gene as a link."""
         on = self.enabled

@@ -43,11 +43,6 @@ THRESHOLD = 0.5
 S_READINGS = ("lifetime", "pooled", "iterations")
 
 
-def switch_count(sequence: Sequence[Any]) -> int:
-    """A: the number of neighbours in a grip sequence that differ."""
-    return sum(1 for a, b in zip(sequence[:-1], sequence[1:]) if a != b)
-
-
 def degree(switches: int, grips: int) -> float:
     """S = A / (m - 1) of one lifetime; NaN when the robot never gripped (m = 0)."""
     if grips < 0 or switches < 0:

@@ -76,6 +76,12 @@ def genome(genes, num_inputs=P, num_outputs=O):
     return make_genome(num_inputs, num_outputs, innov, src, dst, w, on)
 
 
+def hidden_nodes(g) -> int:
+    """Hidden nodes of a genome's network: those an enabled link touches."""
+    ends = np.concatenate([g.src[g.enabled], g.dst[g.enabled]])
+    return int(np.unique(ends[ends >= g.first_hidden]).shape[0])
+
+
 def xor_fitness(strategy: NEAT) -> np.ndarray:
     from conevo.benchmarks.xor import evaluate_nets
 
@@ -457,9 +463,9 @@ def test_phenotype_cache_packs_like_from_specs(cfg):
             assert np.array_equal(getattr(ours, name), getattr(ref, name)), name
         assert ours.n_slots == ref.n_slots
     hidden = ref.n_compute - cfg.num_outputs
-    assert hidden.tolist() == [g.num_hidden for g in pop] and hidden.max() > 0
+    assert hidden.tolist() == [hidden_nodes(g) for g in pop] and hidden.max() > 0
     links = ref.in_start[np.arange(ref.size), ref.n_compute]
-    assert links.tolist() == [g.num_enabled for g in pop]
+    assert links.tolist() == [int(g.enabled.sum()) for g in pop]
 
 
 def run_generations(s: NEAT, n: int) -> list[float]:
@@ -509,7 +515,6 @@ def test_best_is_the_best_genome_ever_told():
     chosen = s.population[7]
     s.tell(f)
     s.tell(np.ones(30))
-    assert s.best_genome is chosen
     best = s.best()
     assert best.rows.tolist() == [0]
     assert np.array_equal(best.nets.in_w, GraphNets.from_specs([chosen.spec()]).in_w)

@@ -10,9 +10,13 @@ from conevo.analysis.specialization import (
     degree,
     is_heterogeneous,
     robot_behaviour,
-    switch_count,
     team_behaviour,
 )
+
+
+def switch_count(sequence):
+    """A: the neighbours in a grip sequence that differ (the engine counts them as it goes)."""
+    return sum(1 for a, b in zip(sequence[:-1], sequence[1:]) if a != b)
 
 
 def sequence_degree(sequence):
