@@ -517,7 +517,9 @@ def test_best_is_the_best_genome_ever_told():
     s.tell(np.ones(30))
     best = s.best()
     assert best.rows.tolist() == [0]
-    assert np.array_equal(best.nets.in_w, GraphNets.from_specs([chosen.spec()]).in_w)
+    ref = GraphNets.from_specs([chosen.spec()])
+    for name in ("order", "n_compute", "in_start", "in_src", "in_w"):
+        assert np.array_equal(getattr(best.nets, name), getattr(ref, name)), name
 
 
 def test_innovations_are_global_across_genomes_of_a_run():
