@@ -78,6 +78,12 @@ def flatten(options: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+# Options that only name where the others came from: a profile file is compared by its
+# contents, option by option, so the same file at another path (a clone in another folder,
+# a copy of the tree) resumes; a profile whose contents differ is named with them.
+LABELS = {"--profile"}
+
+
 def refuse_changes(folder: Path, what: str, stored: Mapping[str, Any],
                    asked: Mapping[str, Any]) -> None:
     """Raise ``ValueError`` naming each option whose value in ``asked`` differs from the one
@@ -85,7 +91,7 @@ def refuse_changes(folder: Path, what: str, stored: Mapping[str, Any],
     missing = object()
     changed = [k for k in dict.fromkeys([*stored, *asked])
                if stored.get(k, missing) != asked.get(k, missing)]
-    if not changed:
+    if set(changed) <= LABELS:
         return
     shown = ", ".join(f"{k} (stored {_show(stored.get(k, missing), missing)}, "
                       f"given {_show(asked.get(k, missing), missing)})" for k in changed[:SHOWN])

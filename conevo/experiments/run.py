@@ -33,6 +33,7 @@ import json
 import sys
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -278,6 +279,8 @@ class Run:
             stored = load_config(self.folder)[1]
             refuse_changes(self.folder, "run", run_options(stored["config"]),
                            run_options(record["config"]))
+            # the same options under another profile name: the run keeps the name it began with
+            self.cfg = replace(self.cfg, profile=stored["config"]["profile"])
             return stored.get("stack")
         stray = stray_files(self.folder)
         if stray:

@@ -12,6 +12,7 @@ from conevo.experiments.config import (
     profile_names,
     resolve,
 )
+from conevo.experiments.resume import refuse_changes
 from conevo.experiments.study import Study, default_runs
 from conevo.task.params import MODELS, PREFERRED, PREFERRED_MODEL, TaskParams
 
@@ -61,3 +62,22 @@ def test_a_committed_study_resumes_with_nothing_to_redo(rung, profile, runs):
     literal = Study.from_options(folder, True, profile, [1, 6], None, runs, None,
                                  {"task.model": "literal"})
     assert literal.options()["task.model"] == "literal" != stored.options()["task.model"]
+
+
+def test_a_profile_file_resumes_from_any_path_and_is_compared_by_its_contents(tmp_path):
+    """``paper-robot/x25`` stored the ×25 profile by a relative path; the same file named by
+    another path resumes it, a copy with one option changed is refused with that option
+    named."""
+    folder = BUDGET.parent / "paper-robot" / "x25"
+    stored = Study.stored(folder)
+    here = BUDGET / "x25.toml"
+    assert stored.profile["name"] != str(here)
+    again = Study.from_options(folder, True, str(here), [1, 6, 10], None, 3, None,
+                               {"task.model": "paper_robot"})
+    refuse_changes(folder, "study", stored.options(), again.options())
+    edited = tmp_path / "x25.toml"
+    edited.write_text(here.read_text().replace("generations = 500", "generations = 499"))
+    changed = Study.from_options(folder, True, str(edited), [1, 6, 10], None, 3, None,
+                                 {"task.model": "paper_robot"})
+    with pytest.raises(ValueError, match=r"run\.generations \(stored 500, given 499\)"):
+        refuse_changes(folder, "study", stored.options(), changed.options())

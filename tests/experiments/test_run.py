@@ -5,6 +5,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -68,6 +69,23 @@ def test_the_esp_options_reach_the_run_and_change_it(tmp_path):
     assert state["config"]["delta_on_stagnation_at_max"] is True
     plain = load_state(folders["plain"] / "checkpoints" / "gen_000006.npz")["strategy"]
     assert not np.array_equal(state["populations"], plain["populations"])
+
+
+def test_a_checkpoint_resumes_under_the_same_profile_named_by_another_path(tmp_path, capsys):
+    """The profile's name is not part of what a checkpoint belongs to: a clone elsewhere, or
+    the file given by another path, continues from the checkpoints already written."""
+    whole, part = tmp_path / "whole", tmp_path / "part"
+    Run(config(generations=6), whole).execute()
+    Run(config(generations=6), part).execute()
+    (part / "final.json").unlink()
+    for name in ("gen_000004.npz", "gen_000006.npz"):
+        (part / "checkpoints" / name).unlink()
+    (part / "metrics.csv").write_text("garbage")  # only a checkpoint can restore what it held
+    moved = replace(config(generations=6), profile=str(tmp_path / "elsewhere" / "smoke.toml"))
+    assert moved.fingerprint() == config(generations=6).fingerprint()
+    Run(moved, part).execute(resume=True)
+    assert "skipping" not in capsys.readouterr().err
+    assert metrics(part) == metrics(whole) and final(part) == final(whole)
 
 
 def test_a_damaged_checkpoint_is_named_and_the_previous_one_used(tmp_path, capsys):
