@@ -13,7 +13,7 @@ from conevo.cli import build_parser
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 #: The line .ci/run greps and runs.
-CI_LINE = re.compile(r"^python3? -m pip install .* pytest", re.M)
+CI_LINE = re.compile(r"^python3? -m pip install .* pytest.*$", re.M)
 
 
 def test_the_readme_is_short():

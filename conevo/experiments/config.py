@@ -148,11 +148,8 @@ class RunConfig:
                 **{m: dict(self.algorithm) if m == self.method else {} for m in method_names()}}
 
     def fingerprint(self) -> str:
-        """SHA-256 of :meth:`to_dict` without the profile's name: what ties a checkpoint to
-        the run that wrote it (the name is where the options came from; the same profile file
-        at another path writes the same run)."""
-        named = {k: v for k, v in self.to_dict().items() if k != "profile"}
-        return hashlib.sha256(json.dumps(named, sort_keys=True).encode()).hexdigest()
+        """SHA-256 of :meth:`to_dict`: what ties a checkpoint to the run that wrote it."""
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> RunConfig:

@@ -72,8 +72,8 @@ def test_the_esp_options_reach_the_run_and_change_it(tmp_path):
 
 
 def test_a_checkpoint_resumes_under_the_same_profile_named_by_another_path(tmp_path, capsys):
-    """The profile's name is not part of what a checkpoint belongs to: a clone elsewhere, or
-    the file given by another path, continues from the checkpoints already written."""
+    """A resume under the same options with the profile named by another path (a clone
+    elsewhere) keeps the name the run began with, so its checkpoints are its own."""
     whole, part = tmp_path / "whole", tmp_path / "part"
     Run(config(generations=6), whole).execute()
     Run(config(generations=6), part).execute()
@@ -82,7 +82,6 @@ def test_a_checkpoint_resumes_under_the_same_profile_named_by_another_path(tmp_p
         (part / "checkpoints" / name).unlink()
     (part / "metrics.csv").write_text("garbage")  # only a checkpoint can restore what it held
     moved = replace(config(generations=6), profile=str(tmp_path / "elsewhere" / "smoke.toml"))
-    assert moved.fingerprint() == config(generations=6).fingerprint()
     Run(moved, part).execute(resume=True)
     assert "skipping" not in capsys.readouterr().err
     assert metrics(part) == metrics(whole) and final(part) == final(whole)

@@ -117,6 +117,7 @@ def ray_local():
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("ray")
 def test_ray_gives_the_same_results_and_retries_a_failed_task(tmp_path, ray_local):
     serial = study(tmp_path / "serial").execute(SerialExecutor())
     on_ray = study(tmp_path / "ray").execute(ray_local)

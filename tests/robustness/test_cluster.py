@@ -27,7 +27,7 @@ from conevo.storage import read_csv
 from tests.robustness.helpers import ROOT, assert_same_run, without_clock
 
 pytest.importorskip("ray")
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("ray")]
 
 #: The study: one CONE-2 and one NEAT run, long enough (about 4 and 9 s on one core) for the
 #: second node to be killed in the middle of its run.

@@ -97,6 +97,7 @@ def session_members(session):
 
 
 @pytest.mark.slow
+@pytest.mark.xdist_group("ray")
 def test_a_killed_ray_study_leaves_no_process_and_no_late_write(tmp_path, conevo):
     """``kill -9`` of ``study --ray local`` mid-run: its running tasks end with it and Ray's
     other processes within seconds (issue 35: agents lived on 30 s and a task wrote for 2.5 s),
