@@ -10,8 +10,10 @@ seed, so run k of every cell starts from the same seed::
 
 Writes ``cells.csv`` (one row per environment x cell: runs, fitness and cooperative joins per
 lifetime as mean and sd, the one-sided Welch p of the joins against the random floor's, and the
-two-sided Welch p of the other reading against the default in fitness and in joins) and prints
-it as a Markdown table.
+two-sided Welch p of the other reading against the default in fitness and in joins) and
+``pairings.csv`` (one row per environment x NEAT reading x CONE-2 reading: NEAT's mean fitness
+minus CONE-2's and its two-sided Welch p, the order of the methods under each pairing), and
+prints both as Markdown tables.
 """
 
 from __future__ import annotations
@@ -37,10 +39,14 @@ def values(study: StudyResults, env: int, method: str) -> tuple[list[float], lis
     return [r.team_fitness for r in runs], [r.cooperation("cooperative_joins") for r in runs]
 
 
-def rows(study: StudyResults, sweep: Path, envs: list[int]) -> list[dict]:
+def readings(sweep: Path) -> dict[str, StudyResults]:
+    """The sweep's study of each other reading, by name."""
+    return {name: load_study(sweep / "readings" / name)
+            for _, _, name in CELLS if name is not None}
+
+
+def rows(study: StudyResults, others: dict[str, StudyResults], envs: list[int]) -> list[dict]:
     """One row per environment x cell (:data:`COLUMNS`)."""
-    others = {name: load_study(sweep / "readings" / name)
-              for _, _, name in CELLS if name is not None}
     found = []
     for env in envs:
         floor = study.floors.get(env, {}).get("cooperative_joins_per_team")
@@ -78,6 +84,27 @@ def markdown(found: list[dict]) -> str:
     return "\n".join(lines)
 
 
+PAIRING_COLUMNS = ("env", "neat_reading", "cone2_reading", "neat_minus_cone2", "p_fitness")
+
+
+def pairings(study: StudyResults, others: dict[str, StudyResults], envs: list[int]
+             ) -> list[dict]:
+    """One row per environment x NEAT reading x CONE-2 reading (:data:`PAIRING_COLUMNS`)."""
+    found = []
+    for env in envs:
+        fitness = {(method, reading): values(study if name is None else others[name], env,
+                                             method)[0]
+                   for method, reading, name in CELLS}
+        for (neat_method, neat_reading), neat in fitness.items():
+            for (cone2_method, cone2_reading), cone2 in fitness.items():
+                if neat_method == "neat" and cone2_method == "cone2" and neat and cone2:
+                    found.append({"env": env, "neat_reading": neat_reading,
+                                  "cone2_reading": cone2_reading,
+                                  "neat_minus_cone2": mean_sd(neat)[0] - mean_sd(cone2)[0],
+                                  "p_fitness": welch(neat, cone2).p_value})
+    return found
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--study", required=True, help="the study of the default readings")
@@ -86,11 +113,19 @@ def main() -> None:
     parser.add_argument("--out", required=True, help="folder for cells.csv")
     args = parser.parse_args()
     envs = [int(e) for e in args.envs.split(",")]
-    found = rows(load_study(args.study), Path(args.sweep), envs)
+    study, others = load_study(args.study), readings(Path(args.sweep))
+    found = rows(study, others, envs)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "cells.csv", found, COLUMNS)
+    paired = pairings(study, others, envs)
+    write_csv(out / "pairings.csv", paired, PAIRING_COLUMNS)
     print(markdown(found))
+    print("\n| env | NEAT reading | CONE-2 reading | NEAT - CONE-2 fitness | p |\n"
+          "|---|---|---|---|---|")
+    for r in paired:
+        print(f"| {r['env']} | {r['neat_reading']} | {r['cone2_reading']} | "
+              f"{r['neat_minus_cone2']:+.3f} | {r['p_fitness']:.3f} |")
 
 
 if __name__ == "__main__":
