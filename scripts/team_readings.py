@@ -19,6 +19,7 @@ prints both as Markdown tables.
 from __future__ import annotations
 
 import argparse
+from itertools import product
 from pathlib import Path
 
 from conevo.analysis.loading import StudyResults, load_study
@@ -45,13 +46,19 @@ def readings(sweep: Path) -> dict[str, StudyResults]:
             for _, _, name in CELLS if name is not None}
 
 
+def cell_study(study: StudyResults, others: dict[str, StudyResults], name: str | None
+               ) -> StudyResults:
+    """Where a cell's runs are: the study for a default reading, else the sweep's reading."""
+    return study if name is None else others[name]
+
+
 def rows(study: StudyResults, others: dict[str, StudyResults], envs: list[int]) -> list[dict]:
     """One row per environment x cell (:data:`COLUMNS`)."""
     found = []
     for env in envs:
         floor = study.floors.get(env, {}).get("cooperative_joins_per_team")
         for method, reading, name in CELLS:
-            fitness, joins = values(study if name is None else others[name], env, method)
+            fitness, joins = values(cell_study(study, others, name), env, method)
             default_fitness, default_joins = values(study, env, method)
             fit_mean, fit_sd, n = mean_sd(fitness)
             coop_mean, coop_sd, _ = mean_sd(joins)
@@ -92,16 +99,17 @@ def pairings(study: StudyResults, others: dict[str, StudyResults], envs: list[in
     """One row per environment x NEAT reading x CONE-2 reading (:data:`PAIRING_COLUMNS`)."""
     found = []
     for env in envs:
-        fitness = {(method, reading): values(study if name is None else others[name], env,
-                                             method)[0]
+        fitness = {reading: values(cell_study(study, others, name), env, method)[0]
                    for method, reading, name in CELLS}
-        for (neat_method, neat_reading), neat in fitness.items():
-            for (cone2_method, cone2_reading), cone2 in fitness.items():
-                if neat_method == "neat" and cone2_method == "cone2" and neat and cone2:
-                    found.append({"env": env, "neat_reading": neat_reading,
-                                  "cone2_reading": cone2_reading,
-                                  "neat_minus_cone2": mean_sd(neat)[0] - mean_sd(cone2)[0],
-                                  "p_fitness": welch(neat, cone2).p_value})
+        for neat_reading, cone2_reading in product(*(
+                [reading for m, reading, _ in CELLS if m == method] for method in ("neat",
+                                                                                  "cone2"))):
+            neat, cone2 = fitness[neat_reading], fitness[cone2_reading]
+            if neat and cone2:
+                found.append({"env": env, "neat_reading": neat_reading,
+                              "cone2_reading": cone2_reading,
+                              "neat_minus_cone2": mean_sd(neat)[0] - mean_sd(cone2)[0],
+                              "p_fitness": welch(neat, cone2).p_value})
     return found
 
 
