@@ -40,3 +40,18 @@ def test_side_by_side_refuses_a_child_that_imported_another_tree(tmp_path):
     other = '{"wall_s": 1.0, "package": "%s"}' % (tmp_path / "after" / "conevo" / "__init__.py")
     with pytest.raises(SystemExit, match="imported"):
         checked(str(tree), other)
+
+
+def test_the_graph_kernel_probe_checks_its_loop_against_the_engine(capsys, monkeypatch):
+    """The probe times only after its two-graph loop gave every node the engine kernel's
+    value on every pair it times, bit for bit; it reports each round's three timings."""
+    import json
+
+    probe = _script("graph_kernel_probe")
+    fixture = SCRIPTS.parent / "docs/results/engine-fixtures/x25-env06-neat-gen500"
+    monkeypatch.setattr(sys, "argv", ["probe", str(fixture), "--graphs", "4", "--steps", "5",
+                                      "--rounds", "1", "--json"])
+    probe.main()
+    report = json.loads(capsys.readouterr().out)
+    assert report["graphs"] == 4 and len(report["rounds"]) == 1
+    assert all(v > 0 for v in report["rounds"][0].values())
