@@ -159,7 +159,7 @@ def write_csv(path: Path, rows: list[dict[str, Any]], columns: tuple[str, ...] =
 #: column (a star marks p < 0.05 against the random teams), its title and colour-bar label.
 PANELS = (("mean", "p_vs_floor", "final team fitness", "normalised team fitness"),
           ("cooperative_joins", "p_cooperation_vs_floor",
-           "cooperative joins per lifetime", "joins that required 2 or 3 robots"))
+           "cooperative joins per lifetime", "joins by 2 or 3 robots"))
 
 
 def heat_map(path: Path, rows: list[dict[str, Any]]) -> None:
@@ -174,9 +174,10 @@ def heat_map(path: Path, rows: list[dict[str, Any]]) -> None:
     readings = list(dict.fromkeys(r["reading"] for r in rows))
     cols = sorted({(r["env"], r["method"]) for r in rows})
     panels = [p for p in PANELS if any(not math.isnan(r[p[0]]) for r in rows)]
+    # a panel stays wide enough for its two-line title when the sweep has one column
     fig, axes = plt.subplots(1, len(panels), squeeze=False, dpi=110, figsize=(
-        len(panels) * (1.6 + 1.1 * len(cols)) + 0.5 * (len(panels) - 1),
-        0.9 + 0.32 * len(readings)))
+        len(panels) * max(3.2, 1.6 + 1.1 * len(cols)) + 0.5 * (len(panels) - 1),
+        1.2 + 0.32 * len(readings)))
     for ax, (key, p_key, title, label) in zip(axes[0], panels):
         grid = np.full((len(readings), len(cols)), np.nan)
         sig = np.zeros_like(grid, bool)
@@ -194,7 +195,7 @@ def heat_map(path: Path, rows: list[dict[str, Any]]) -> None:
                             va="center", fontsize=7, color=colour)
         ax.set_xticks(range(len(cols)), [f"env {e}\n{m}" for e, m in cols], fontsize=8)
         ax.set_yticks(range(len(readings)), readings, fontsize=8)
-        ax.set_title(f"{title} (* p < 0.05 vs random floor)", fontsize=9)
+        ax.set_title(f"{title}\n(* p < 0.05 vs random floor)", fontsize=9)
         fig.colorbar(im, ax=ax, fraction=0.04, label=label)
     fig.tight_layout()
     fig.savefig(path)
