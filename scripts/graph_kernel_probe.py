@@ -46,12 +46,25 @@ def engine_steps(graph, net, xs, work, stable, out):
         graph_forward_members(graph, rows, TEAM, due, xs[s], stable, out, work)
 
 
+@numba.njit(error_model="numpy", inline="always")
+def link_sums(graph, net, c, work, lanes):
+    """Unit ``c`` of graph ``net``: the sum over its links into ``work``'s scratch row."""
+    in_start, in_src, in_w = graph[2], graph[3], graph[4]
+    tmp = work.shape[0] - 1
+    for m in range(lanes):
+        work[tmp, m] = 0.0
+    for link in range(in_start[net, c], in_start[net, c + 1]):
+        w, src = in_w[net, link], in_src[net, link]
+        for m in range(lanes):
+            work[tmp, m] += w * work[src, m]
+
+
 @numba.njit(error_model="numpy")
 def paired_steps(graph, a, b, xs, work_a, work_b):
     """The same steps for graphs ``a`` and ``b`` at once: unit ``c`` of each in turn, the
     lanes innermost, each lane's operations in the engine kernel's order (``b < 0``: graph
     ``a`` alone, by the same loop)."""
-    order, n_compute, in_start, in_src, in_w, slope, p = graph
+    order, n_compute, slope, p = graph[0], graph[1], graph[5], graph[6]
     tmp = work_a.shape[0] - 1
     lanes = work_a.shape[1]
     for s in range(xs.shape[0]):
@@ -64,19 +77,9 @@ def paired_steps(graph, a, b, xs, work_a, work_b):
         n_b = n_compute[b] if b >= 0 else 0
         for c in range(max(n_compute[a], n_b)):
             if c < n_compute[a]:
-                for m in range(lanes):
-                    work_a[tmp, m] = 0.0
-                for link in range(in_start[a, c], in_start[a, c + 1]):
-                    w, src = in_w[a, link], in_src[a, link]
-                    for m in range(lanes):
-                        work_a[tmp, m] += w * work_a[src, m]
+                link_sums(graph, a, c, work_a, lanes)
             if c < n_b:
-                for m in range(lanes):
-                    work_b[tmp, m] = 0.0
-                for link in range(in_start[b, c], in_start[b, c + 1]):
-                    w, src = in_w[b, link], in_src[b, link]
-                    for m in range(lanes):
-                        work_b[tmp, m] += w * work_b[src, m]
+                link_sums(graph, b, c, work_b, lanes)
             if c < n_compute[a]:
                 node = order[a, c]
                 for m in range(lanes):
