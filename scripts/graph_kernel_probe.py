@@ -26,9 +26,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from conevo.experiments.checkpoints import load_state
-from conevo.experiments.run import Run, load_config
-from conevo.experiments.timing import FIXTURE_CHECKPOINT
+from conevo.experiments.run import Run
+from conevo.experiments.timing import load_fixture
 from conevo.networks.activation import sigmoid
 from conevo.networks.dense import lanes_for
 from conevo.networks.graph import graph_forward_members
@@ -92,8 +91,7 @@ def paired_steps(graph, a, b, xs, work_a, work_b):
 
 def fixture_graphs(folder: Path):
     """The live graphs of the generation after a NEAT fixture's checkpoint."""
-    cfg = load_config(folder, same_version=False)[0]
-    state = load_state(folder / FIXTURE_CHECKPOINT)
+    cfg, state = load_fixture(folder)
     with tempfile.TemporaryDirectory() as tmp:
         run = Run(cfg, Path(tmp))
         strategy = run.method.restore(state["strategy"])
@@ -111,7 +109,10 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    nets = fixture_graphs(args.fixture)
+    try:
+        nets = fixture_graphs(args.fixture)
+    except ValueError as exc:  # a missing, damaged or foreign fixture, named in one line
+        raise SystemExit(f"graph_kernel_probe: {exc}") from None
     count = min(args.graphs, nets.size) // 2 * 2
     p = nets.n_inputs
     graph = Graph(nets.order, nets.n_compute, nets.in_start, nets.in_src, nets.in_w,

@@ -71,6 +71,24 @@ def time_generation(cfg: RunConfig, warm_generations: int = 1) -> dict[str, Any]
 FIXTURE_CHECKPOINT = "population.npz"
 
 
+def load_fixture(folder: Path) -> tuple[RunConfig, dict[str, Any]]:
+    """A fixture's run configuration and checkpointed state; ``ValueError`` names a fixture
+    that is missing, damaged or of another run."""
+    from conevo.experiments.checkpoints import load_state
+    from conevo.experiments.run import load_config
+
+    if not folder.is_dir():
+        raise InputError(f"no such fixture folder: {folder}")
+    cfg = load_config(folder, same_version=False)[0]
+    path = folder / FIXTURE_CHECKPOINT
+    if not path.exists():
+        raise InputError(f"{folder} is not a fixture: it holds no {FIXTURE_CHECKPOINT}")
+    state = load_state(path)
+    if state.get("run") != cfg.fingerprint() or not isinstance(state.get("generation"), int):
+        raise InputError(f"{path} does not belong to the run of {folder / 'config.json'}")
+    return cfg, state
+
+
 def fixture_speed(folder: str | Path, repeats: int = 1) -> dict[str, Any]:
     """One generation of a committed late-generation population, phase by phase.
 
@@ -83,20 +101,9 @@ def fixture_speed(folder: str | Path, repeats: int = 1) -> dict[str, Any]:
     robot-steps per second, the share of network evaluations it skipped, and the networks'
     sizes. ``ValueError`` names a fixture that is missing, damaged or of another run.
     """
-    from conevo.experiments.checkpoints import load_state
-    from conevo.experiments.run import load_config
-
     check_int_option("repeats", repeats, 1)
     folder = Path(folder)
-    if not folder.is_dir():
-        raise InputError(f"no such fixture folder: {folder}")
-    cfg = load_config(folder, same_version=False)[0]
-    path = folder / FIXTURE_CHECKPOINT
-    if not path.exists():
-        raise InputError(f"{folder} is not a fixture: it holds no {FIXTURE_CHECKPOINT}")
-    state = load_state(path)
-    if state.get("run") != cfg.fingerprint() or not isinstance(state.get("generation"), int):
-        raise InputError(f"{path} does not belong to the run of {folder / 'config.json'}")
+    cfg, state = load_fixture(folder)
     engine.warm_up()
     best: dict[str, float] = {}
     with tempfile.TemporaryDirectory() as tmp:
