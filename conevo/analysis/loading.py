@@ -171,14 +171,19 @@ def load_study(folder: str | Path) -> StudyResults:
 def check_one_reading(records: dict[str, dict[str, Any]]) -> None:
     """``ValueError`` naming two runs whose ``config.json`` differ in an option other than
     their environment and seed: the task, the protocol, or (between runs of one method) the
-    method's options. A study compares methods under one reading; a folder whose runs mix
-    readings (hand-assembled, or runs copied in) would compare readings instead."""
+    method's options. A preset's name is no option: the same options under two names (a
+    preset, or ``plausible`` and the options it adds) are one reading. A study compares
+    methods under one reading; a folder whose runs mix readings (hand-assembled, or runs
+    copied in) would compare readings instead."""
     first: dict[Any, tuple[str, dict[str, Any]]] = {}
     for name, record in records.items():
         config = record["config"]
         if not isinstance(config, dict):
             raise InputError(f"damaged file {name}/config.json: config is not a mapping")
-        parts = {"task": config.get("task"), "run": config.get("run"),
+        task = config.get("task")
+        if isinstance(task, dict):  # a preset's name is a label: a reading is its options
+            task = {k: v for k, v in task.items() if k != "model"}
+        parts = {"task": task, "run": config.get("run"),
                  (config.get("method"), "algorithm"): config.get("algorithm")}
         for part, options in parts.items():
             if part not in first:

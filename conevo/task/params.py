@@ -236,15 +236,20 @@ def _check_type(name: str, value: Any, default: Any) -> None:
 #: ``paper_robot`` is ``cooperative`` on the paper's robot (decisions P12): Table III's 22
 #: inputs and 3 outputs, the same neuron model, the structure as a landmark and pushes that
 #: add up; of the 22-input readings swept at x5 it is the one under which both methods come
-#: closest to cooperating (``docs/results/paper-robot/``).
+#: closest to cooperating (``docs/results/paper-robot/``). ``paper_minimal`` is
+#: ``paper_robot`` with the pushes of several holders averaged (the default, P3): the fewest
+#: readings on the paper's robot under which both methods cooperate above the random floor
+#: in environment 6 at x25 (``docs/results/paper-robot/structure-x25/``, decisions P12).
 _PLAUSIBLE = {"walls": "torus", "motor_noise": 0.005}
-_PAPER_ROBOT = {**_PLAUSIBLE, "sigmoid_slope": 4.9, "hidden_bias": True, "output_bias": True,
-                "structure_visible": True, "group_motion": "sum"}
+_PAPER_MINIMAL = {**_PLAUSIBLE, "sigmoid_slope": 4.9, "hidden_bias": True, "output_bias": True,
+                  "structure_visible": True}
+_PAPER_ROBOT = {**_PAPER_MINIMAL, "group_motion": "sum"}
 MODELS: dict[str, dict[str, Any]] = {
     "literal": {},
     "plausible": _PLAUSIBLE,
     "cooperative": {**_PAPER_ROBOT, "zone_sensor": "binary", "holding_input": True},
     "paper_robot": _PAPER_ROBOT,
+    "paper_minimal": _PAPER_MINIMAL,
 }
 
 #: The reading the shipped ``first``, ``quick`` and ``paper`` profiles start from (their
@@ -258,7 +263,7 @@ PREFERRED = "preferred"
 
 def model_names() -> str:
     """The readings as a user may name them: ``"literal, plausible, cooperative,
-    paper_robot, preferred (= paper_robot)"``."""
+    paper_robot, paper_minimal, preferred (= paper_robot)"``."""
     return f"{', '.join(MODELS)}, {PREFERRED} (= {PREFERRED_MODEL})"
 
 

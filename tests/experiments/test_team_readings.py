@@ -93,19 +93,44 @@ def test_a_study_whose_runs_mix_readings_is_refused(conevo, tmp_path):
         code, _, _ = conevo("study", "--profile", "smoke", "--envs", "1", "--methods", "neat",
                             "--runs", "2", "--out", folder, "--quiet", *extra)
         assert code == 0
-    name = "env01-neat-run01"
-    shutil.rmtree(plain / "runs" / name)
-    shutil.copytree(torus / "runs" / name, plain / "runs" / name)
-    moved = json.loads((plain / "runs" / name / "final.json").read_text())
-    lines = (plain / "results.csv").read_text().splitlines()
-    header = lines[0].split(",")
-    for i, line in enumerate(lines[1:], start=1):
-        cells = dict(zip(header, line.split(",")))
-        if cells["run"] == "1":
-            cells.update({k: str(moved[k]) for k in header if k in moved})
-            lines[i] = ",".join(cells[h] for h in header)
-    (plain / "results.csv").write_text("\n".join(lines) + "\n")
+    copy_run(torus, plain, "env01-neat-run01", "1")
     code, _, err = conevo("report", plain, "--out", tmp_path / "report")
     assert code == 2 and err.count("\n") == 1
     assert "env01-neat-run00 and env01-neat-run01 differ in task.walls" in err
     assert not (tmp_path / "report").exists()
+
+
+def copy_run(source, study, name, run):
+    """Replace run ``name`` (index ``run``) of ``study`` by ``source``'s, mending
+    ``results.csv`` to match."""
+    shutil.rmtree(study / "runs" / name)
+    shutil.copytree(source / "runs" / name, study / "runs" / name)
+    moved = json.loads((study / "runs" / name / "final.json").read_text())
+    lines = (study / "results.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    for i, line in enumerate(lines[1:], start=1):
+        cells = dict(zip(header, line.split(",")))
+        if cells["run"] == run:
+            cells.update({k: str(moved[k]) for k in header if k in moved})
+            lines[i] = ",".join(cells[h] for h in header)
+    (study / "results.csv").write_text("\n".join(lines) + "\n")
+
+
+def test_a_preset_and_its_options_spelled_out_are_one_reading(conevo, tmp_path):
+    """`paper_minimal` and `plausible` with the options it adds: the same bits, and a report
+    takes a run of one into a study of the other (a preset's name is a label)."""
+    named, spelled = tmp_path / "named", tmp_path / "spelled"
+    options = {named: ["--set", "task.model=paper_minimal"],
+               spelled: ["--set", "task.model=plausible", "--set", "task.sigmoid_slope=4.9",
+                         "--set", "task.hidden_bias=true", "--set", "task.output_bias=true",
+                         "--set", "task.structure_visible=true"]}
+    for folder, extra in options.items():
+        code, _, _ = conevo("study", "--profile", "smoke", "--envs", "1", "--methods", "neat",
+                            "--runs", "2", "--out", folder, "--quiet", *extra)
+        assert code == 0
+    name = "env01-neat-run01"
+    assert final(named / "runs" / name) == final(spelled / "runs" / name)
+    copy_run(spelled, named, name, "1")
+    code, _, err = conevo("report", named, "--out", tmp_path / "report")
+    assert code == 0, err
+    assert (tmp_path / "report" / "report.md").exists()

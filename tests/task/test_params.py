@@ -19,6 +19,18 @@ def test_plausible_departs_from_literal_only_in_its_options():
     assert plausible["delivery_credit"] == 0.0
 
 
+
+def test_paper_minimal_is_the_paper_robot_with_averaged_pushes():
+    """The sweep's `structure` reading under a name (decisions P12): ``paper_robot`` less the
+    pushes that add up, so every option but the pushes' rule and the label is the same."""
+    minimal = TaskParams.from_model("paper_minimal")
+    assert minimal == TaskParams.from_model("plausible", sigmoid_slope=4.9, hidden_bias=True,
+                                            output_bias=True, structure_visible=True)
+    robot = TaskParams.from_model("paper_robot").to_dict()
+    changed = {k for k, v in minimal.to_dict().items() if robot[k] != v}
+    assert changed == {"group_motion", "model"} and minimal.group_motion == "mean"
+    assert minimal.network_layout().n_inputs == 22
+
 def test_options_override_a_preset():
     p = TaskParams.from_model("plausible", motor_noise=0.0)
     assert p.motor_noise == 0.0 and p.walls == "torus" and p.model == "plausible"
