@@ -237,9 +237,9 @@ def _check_type(name: str, value: Any, default: Any) -> None:
 #: inputs and 3 outputs, the same neuron model, the structure as a landmark and pushes that
 #: add up; of the 22-input readings swept at x5 it is the one under which both methods come
 #: closest to cooperating (``docs/results/paper-robot/``). ``paper_minimal`` is
-#: ``paper_robot`` with the pushes of several holders averaged (the default, P3): the fewest
-#: readings on the paper's robot under which both methods cooperate above the random floor
-#: in environment 6 at x25 (``docs/results/paper-robot/structure-x25/``, decisions P12).
+#: ``paper_robot`` with the pushes of several holders averaged (the default, P3): one reading
+#: fewer, the candidate for the smallest set under which both methods cooperate above the
+#: random floor (``docs/results/paper-robot/structure-x25/``, decisions P12).
 _PLAUSIBLE = {"walls": "torus", "motor_noise": 0.005}
 _PAPER_MINIMAL = {**_PLAUSIBLE, "sigmoid_slope": 4.9, "hidden_bias": True, "output_bias": True,
                   "structure_visible": True}
