@@ -35,6 +35,9 @@ RESULT_COLUMNS = ("env", "method", "run", "seed", "team_fitness", "cooperative_j
 #: Keys of ``final.json`` (and columns of ``results.csv``) that every conevo has written since
 #: before it sealed finished runs; a run finished before that may lack them.
 COOPERATION_KEYS = ("cooperative_joins", "co_hold_steps", "cooperative_fitness")
+#: Keys of a ``config.json``'s task section that label a reading rather than change it (the
+#: preset it started from): two runs whose task sections differ only in these are one reading.
+TASK_LABEL_KEYS = ("model",)
 
 
 def stamped(record: dict[str, Any]) -> dict[str, Any]:

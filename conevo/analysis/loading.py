@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from conevo.contract import COOPERATION_KEYS, load_record
+from conevo.contract import COOPERATION_KEYS, TASK_LABEL_KEYS, load_record
 from conevo.registry import method_names, method_spec
 from conevo.seals import check_final_seal, older_note, requirement
 from conevo.storage import check_seal, is_sealed, read_csv
@@ -181,8 +181,8 @@ def check_one_reading(records: dict[str, dict[str, Any]]) -> None:
         if not isinstance(config, dict):
             raise InputError(f"damaged file {name}/config.json: config is not a mapping")
         task = config.get("task")
-        if isinstance(task, dict):  # a preset's name is a label: a reading is its options
-            task = {k: v for k, v in task.items() if k != "model"}
+        if isinstance(task, dict):
+            task = {k: v for k, v in task.items() if k not in TASK_LABEL_KEYS}
         parts = {"task": task, "run": config.get("run"),
                  (config.get("method"), "algorithm"): config.get("algorithm")}
         for part, options in parts.items():

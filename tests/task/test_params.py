@@ -1,7 +1,10 @@
 """Task parameters: defaults, named model readings, validation."""
 
+import dataclasses
+
 import pytest
 
+from conevo.contract import TASK_LABEL_KEYS
 from conevo.task.params import MODELS, TaskParams
 
 
@@ -19,6 +22,12 @@ def test_plausible_departs_from_literal_only_in_its_options():
     assert plausible["delivery_credit"] == 0.0
 
 
+def test_the_file_contract_names_the_options_that_are_labels():
+    """What a report ignores when it checks that a study's runs share one reading is what
+    ``TaskParams`` ignores when it compares two readings."""
+    labels = tuple(f.name for f in dataclasses.fields(TaskParams) if not f.compare)
+    assert labels == TASK_LABEL_KEYS
+
 
 def test_paper_minimal_is_the_paper_robot_with_averaged_pushes():
     """The sweep's `structure` reading under a name (decisions P12): ``paper_robot`` less the
@@ -30,6 +39,7 @@ def test_paper_minimal_is_the_paper_robot_with_averaged_pushes():
     changed = {k for k, v in minimal.to_dict().items() if robot[k] != v}
     assert changed == {"group_motion", "model"} and minimal.group_motion == "mean"
     assert minimal.network_layout().n_inputs == 22
+
 
 def test_options_override_a_preset():
     p = TaskParams.from_model("plausible", motor_noise=0.0)
