@@ -20,12 +20,16 @@ from tests.robustness.helpers import ROOT, STUDY, without_clock
 
 
 def alive(pid):
-    """Whether process ``pid`` runs (a zombie waiting for its reaper does not)."""
-    try:
-        with open(f"/proc/{pid}/stat") as f:
-            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except FileNotFoundError:
-        return False
+    """Whether any thread of process ``pid`` runs. A zombie waiting for its reaper does not,
+    but a killed process's main thread turns zombie before its other threads (Numba's) have
+    ended, and the process keeps its files, and so its folder locks, until the last one has."""
+    for task in Path(f"/proc/{pid}/task").glob("*/stat"):
+        try:
+            if task.read_text().rsplit(")", 1)[1].split()[0] not in "ZX":
+                return True
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+    return False
 
 
 def wait_for(condition, seconds):
