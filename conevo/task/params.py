@@ -238,8 +238,8 @@ def _check_type(name: str, value: Any, default: Any) -> None:
 #: add up; of the 22-input readings swept at x5 it is the one under which both methods come
 #: closest to cooperating (``docs/results/paper-robot/``). ``paper_minimal`` is
 #: ``paper_robot`` with the pushes of several holders averaged (the default, P3): one reading
-#: fewer, the candidate for the smallest set under which both methods cooperate above the
-#: random floor (``docs/results/paper-robot/structure-x25/``, decisions P12).
+#: fewer, and the smallest set found under which both methods cooperate above the random
+#: floor in environment 6 (at x25, ``docs/results/paper-robot/structure-x25/``, P12).
 _PLAUSIBLE = {"walls": "torus", "motor_noise": 0.005}
 _PAPER_MINIMAL = {**_PLAUSIBLE, "sigmoid_slope": 4.9, "hidden_bias": True, "output_bias": True,
                   "structure_visible": True}
@@ -256,14 +256,14 @@ MODELS: dict[str, dict[str, Any]] = {
 #: ``model = "preferred"``): the project's recommended reading, named in this one place so that
 #: a better preset replaces it with one edit. What is stored (``config.json``, ``study.json``)
 #: records the reading's own name, never the alias, so a switch changes no stored result.
-PREFERRED_MODEL = "paper_robot"
+PREFERRED_MODEL = "paper_minimal"
 #: The alias of :data:`PREFERRED_MODEL` in profiles, ``--set task.model=`` and ``--model``.
 PREFERRED = "preferred"
 
 
 def model_names() -> str:
     """The readings as a user may name them: ``"literal, plausible, cooperative,
-    paper_robot, paper_minimal, preferred (= paper_robot)"``."""
+    paper_robot, paper_minimal, preferred (= paper_minimal)"``."""
     return f"{', '.join(MODELS)}, {PREFERRED} (= {PREFERRED_MODEL})"
 
 
