@@ -19,17 +19,21 @@ from conevo.storage import read_csv
 from tests.robustness.helpers import ROOT, STUDY, without_clock
 
 
+def stat_fields(path):
+    """The fields of a ``/proc/.../stat`` file after the command name (state first), or
+    ``None`` when the process or thread has gone."""
+    try:
+        return path.read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+
+
 def alive(pid):
     """Whether any thread of process ``pid`` runs. A zombie waiting for its reaper does not,
     but a killed process's main thread turns zombie before its other threads (Numba's) have
     ended, and the process keeps its files, and so its folder locks, until the last one has."""
-    for task in Path(f"/proc/{pid}/task").glob("*/stat"):
-        try:
-            if task.read_text().rsplit(")", 1)[1].split()[0] not in "ZX":
-                return True
-        except (FileNotFoundError, ProcessLookupError):
-            continue
-    return False
+    states = (stat_fields(task) for task in Path(f"/proc/{pid}/task").glob("*/stat"))
+    return any(fields is not None and fields[0] not in ("Z", "X") for fields in states)
 
 
 def wait_for(condition, seconds):
@@ -91,11 +95,8 @@ def session_members(session):
     found = []
     for entry in Path("/proc").iterdir():
         if entry.name.isdigit():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[3]) == session and fields[0] != "Z":
+            fields = stat_fields(entry / "stat")
+            if fields is not None and int(fields[3]) == session and fields[0] != "Z":
                 found.append(int(entry.name))
     return found
 
