@@ -50,7 +50,7 @@ if team != "random":
     path, env_id = team.rsplit(":", 1)
     env = get_environment(int(env_id))
     loaded = load_team(path)
-    nets, rows = loaded.nets, loaded.rows_for(max(loaded.rows.size, 10))
+    nets, rows = loaded.nets, loaded.rows_for(10 if loaded.rows.size == 1 else loaded.rows.size)
     scen = draw_scenarios(params, env, rows.size, int(trials), np.random.default_rng(0))
     batch = Trials(np.tile(rows[None], (int(trials), 1)), scen.robots[:, None],
                    scen.blocks[:, None], scen.keys[:, None])

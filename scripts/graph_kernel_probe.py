@@ -119,7 +119,7 @@ def main() -> None:
                   nets.slope, p)
     lanes = int(lanes_for(TEAM))  # the engine's padded width for a team of ten
     xs = np.random.default_rng(0).random((args.steps, p, lanes))
-    work = [np.zeros((nets.n_slots + 1, lanes)) for _ in range(3)]
+    work = [np.zeros((nets.n_slots + 2, lanes)) for _ in range(3)]
     stable, out = np.zeros(lanes, np.bool_), np.zeros((3, lanes))
     for a in range(0, count, 2):  # compiles, and checks the bits on every pair
         for w in work:
@@ -128,7 +128,7 @@ def main() -> None:
         for g, paired in ((a, work[1]), (a + 1, work[2])):
             work[0][:] = 0.0
             engine_steps(graph, g, xs, work[0], stable, out)
-            if not np.array_equal(work[0][:-1, :TEAM], paired[:-1, :TEAM]):
+            if not np.array_equal(work[0][:-2, :TEAM], paired[:-2, :TEAM]):
                 raise SystemExit(f"graph {g}: the two loops disagree (a bug of this probe)")
     units = int(nets.n_compute[:count].sum()) * args.steps
     rounds = []

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
@@ -31,8 +32,10 @@ _LN2_HI = 6.93147180369123816490e-01
 _LN2_LO = 1.90821492927058770002e-10
 #: Taylor coefficients of e^r, highest degree first (Horner order).
 _TAYLOR = tuple(1.0 / math.factorial(n) for n in range(12, -1, -1))
-_EXPONENT_BIAS = 1023
+_EXPONENT_BIAS = 1023.0
 _MANTISSA_BITS = 52
+# Adding 2**52 to an integer-valued float in [0, 2**52) leaves the integer in the low mantissa bits.
+_TWO_52 = 4503599627370496.0
 
 
 @intrinsic
@@ -44,16 +47,29 @@ def _float_from_bits(typingctx, bits):
     return types.float64(types.int64), codegen
 
 
+@intrinsic
+def _bits_from_float(typingctx, x):
+    """Reinterpret a float64 as the 64 bits of an integer (no conversion)."""
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
 @numba.njit(cache=True, error_model="numpy")
 def exp_clamped(x: float) -> float:
     """exp(x) for x clamped to [-CLAMP, CLAMP], from basic float operations only."""
     x = min(max(x, -CLAMP), CLAMP)
-    k = math.floor(x * _INV_LN2 + 0.5)
+    # k stays a float: a float-to-integer conversion has no vector instruction before AVX-512,
+    # so it would split every SIMD lane apart. The biased exponent k + 1023 (in [950, 1096])
+    # reaches the integer unit through the 2**52 trick instead: the same bits, vectorised.
+    k = np.floor(x * _INV_LN2 + 0.5)
     r = (x - k * _LN2_HI) - k * _LN2_LO
     p = _TAYLOR[0]
     for i in range(1, len(_TAYLOR)):
         p = p * r + _TAYLOR[i]
-    return p * _float_from_bits((numba.int64(k) + _EXPONENT_BIAS) << _MANTISSA_BITS)
+    biased = _bits_from_float((k + _EXPONENT_BIAS) + _TWO_52)
+    return p * _float_from_bits(biased << _MANTISSA_BITS)
 
 
 @numba.njit(cache=True, error_model="numpy")

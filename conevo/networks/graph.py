@@ -385,8 +385,8 @@ LANES_FROM = 4
 @numba.njit(cache=True, error_model="numpy")
 def graph_forward_members(nets, rows, n, due, xt, stable, out, work):
     """One step of the batch graphs ``rows[m]`` of the team members ``m < n`` marked in
-    ``due``, in place on their activations ``work [slots+1, M]`` (one lane per member; the
-    last row is scratch). ``nets`` holds the batch's arrays ``order``, ``n_compute``,
+    ``due``, in place on their activations ``work [slots+2, M]`` (one lane per member; the
+    last two rows are scratch). ``nets`` holds the batch's arrays ``order``, ``n_compute``,
     ``in_start``, ``in_src``, ``in_w``, its ``slope`` and ``n_pool`` (the sensor inputs).
 
     Each due member gets its inputs ``xt[:, m]`` and the bias, is stepped, and its outputs
@@ -405,6 +405,7 @@ def graph_forward_members(nets, rows, n, due, xt, stable, out, work):
         nets.n_pool)
     lanes = work.shape[1]
     tmp = work.shape[0] - 1  # scratch row: a self-loop must read the old value
+    moved = work.shape[0] - 2  # scratch row: per lane, how many nodes took a new value
     count = 0
     homogeneous = True
     for m in range(n):
@@ -423,7 +424,7 @@ def graph_forward_members(nets, rows, n, due, xt, stable, out, work):
                     work[k, m] = xt[k, m]
                 work[p, m] = 1.0
         for m in range(lanes):
-            stable[m] = True
+            work[moved, m] = 0.0
         for c in range(n_compute[net]):
             node = order[net, c]
             for m in range(lanes):
@@ -433,10 +434,14 @@ def graph_forward_members(nets, rows, n, due, xt, stable, out, work):
                 src = in_src[net, link]
                 for m in range(lanes):
                     work[tmp, m] += w * work[src, m]
+            # the count is kept as float64 beside the values: a boolean per lane would mix
+            # byte and double lanes in this loop, which costs a quarter of its time
             for m in range(lanes):
                 value = sigmoid(work[tmp, m], slope)
-                stable[m] &= value == work[node, m]
+                work[moved, m] += 0.0 if value == work[node, m] else 1.0
                 work[node, m] = value
+        for m in range(lanes):
+            stable[m] = work[moved, m] == 0.0
     if not together:  # not ``else``: LLVM can then prune the reference counts
         for m in range(n):
             if not due[m]:

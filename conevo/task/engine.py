@@ -133,8 +133,8 @@ def _delta(torus, ax, ay, bx, by):
     dx = bx - ax
     dy = by - ay
     if torus:
-        dx = dx - math.floor(dx + 0.5)
-        dy = dy - math.floor(dy + 0.5)
+        dx = dx - np.floor(dx + 0.5)
+        dy = dy - np.floor(dy + 0.5)
     return dx, dy
 
 
@@ -468,8 +468,8 @@ def move(task, n, rpos, bpos, holding, step, count, blocked_b, blocked_r):
         rpos[i, 0] = rpos[i, 0] + step[i, 0]
         rpos[i, 1] = rpos[i, 1] + step[i, 1]
         if task.torus:
-            rpos[i, 0] = rpos[i, 0] - math.floor(rpos[i, 0])
-            rpos[i, 1] = rpos[i, 1] - math.floor(rpos[i, 1])
+            rpos[i, 0] = rpos[i, 0] - np.floor(rpos[i, 0])
+            rpos[i, 1] = rpos[i, 1] - np.floor(rpos[i, 1])
     # every holder of a block has the same step: move each held block once, by it
     for i in range(n):
         b = holding[i]
@@ -477,8 +477,8 @@ def move(task, n, rpos, bpos, holding, step, count, blocked_b, blocked_r):
             bpos[b, 0] = bpos[b, 0] + step[i, 0]
             bpos[b, 1] = bpos[b, 1] + step[i, 1]
             if task.torus:
-                bpos[b, 0] = bpos[b, 0] - math.floor(bpos[b, 0])
-                bpos[b, 1] = bpos[b, 1] - math.floor(bpos[b, 1])
+                bpos[b, 0] = bpos[b, 0] - np.floor(bpos[b, 0])
+                bpos[b, 1] = bpos[b, 1] - np.floor(bpos[b, 1])
             count[b] = 0.0
     return moving
 
@@ -774,7 +774,7 @@ def simulate(params: TaskParams, env: Environment, nets: DenseNets | GraphNets,
         nets = nets.live()  # the nodes no output depends on left out: the same outputs
         batch = Graph(nets.order, nets.n_compute, nets.in_start, nets.in_src, nets.in_w,
                       float(nets.slope), int(nets.n_inputs))
-        work = (nets.n_slots + 1, lanes_for(trials.slots))
+        work = (nets.n_slots + 2, lanes_for(trials.slots))
     _simulate(make_task(params, env), (env.block_types(), tables.demand, tables.join), batch,
               (trials.rows, trials.robots, trials.blocks, trials.keys), arrays,
               (*work, params.n_inputs))

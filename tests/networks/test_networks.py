@@ -20,6 +20,26 @@ def test_exp_is_accurate_and_ufunc_matches_scalar_bit_for_bit():
     assert sigmoid(1e6, 1.0) == 1.0 and 0.0 < sigmoid(-1e6, 1.0) < 1e-21
 
 
+def test_exp_is_its_stated_operations_in_plain_python_floats():
+    """The compiled exponential is, bit for bit, the range reduction, Taylor polynomial and
+    exact power of two its docstring states, written here in Python floats (IEEE-754 double
+    operations one at a time): the 2**52 trick that assembles the power of two adds nothing."""
+    from conevo.networks import activation as a
+
+    def stated(x: float) -> float:
+        x = min(max(x, -a.CLAMP), a.CLAMP)
+        k = math.floor(x * a._INV_LN2 + 0.5)
+        r = (x - k * a._LN2_HI) - k * a._LN2_LO
+        p = a._TAYLOR[0]
+        for c in a._TAYLOR[1:]:
+            p = p * r + c
+        return p * 2.0 ** k
+
+    x = np.concatenate((np.random.default_rng(1).uniform(-60, 60, 20000),
+                        [-50.0, 50.0, -0.0, 0.0, 5e-324, 0.5 * math.log(2), -0.5 * math.log(2)]))
+    assert all(exp_clamped(v) == stated(v) for v in x)
+
+
 def test_dense_gene_layout_places_each_weight():
     layout = DenseLayout(2, 3, 1, hidden_bias=True, output_bias=True, context=True)
     assert layout.neuron_genes == 2 + 3 + 1 + 1 + 1

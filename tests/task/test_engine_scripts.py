@@ -55,3 +55,31 @@ def test_the_graph_kernel_probe_checks_its_loop_against_the_engine(capsys, monke
     report = json.loads(capsys.readouterr().out)
     assert report["graphs"] == 4 and len(report["rounds"]) == 1
     assert all(v > 0 for v in report["rounds"][0].values())
+
+
+def test_reevaluate_runs_confirms_committed_runs_and_names_an_edited_one(tmp_path, capsys,
+                                                                         monkeypatch):
+    """Two committed runs (one per method) give their final.json bit for bit; a copy whose
+    final.json was changed in its last digit is named with the result that differs."""
+    import json
+    import shutil
+
+    script = _script("reevaluate_runs")
+    runs = SCRIPTS.parent / "docs/results/paper-minimal/x1/runs"
+    for name in ("env06-cone2-run00", "env06-neat-run00"):
+        shutil.copytree(runs / name, tmp_path / "good" / name)
+    monkeypatch.setattr(sys, "argv", ["reevaluate", str(tmp_path / "good")])
+    with pytest.raises(SystemExit) as exit_:
+        script.main()
+    assert exit_.value.code == 0
+    assert "2 of 2 runs give their final.json bit for bit" in capsys.readouterr().out
+    edited = tmp_path / "bad" / "env06-neat-run00"
+    shutil.copytree(runs / "env06-neat-run00", edited)
+    final = json.loads((edited / "final.json").read_text())
+    final["team_fitness"] += 1e-12
+    (edited / "final.json").write_text(json.dumps(final))
+    monkeypatch.setattr(sys, "argv", ["reevaluate", str(tmp_path / "bad")])
+    with pytest.raises(SystemExit) as exit_:
+        script.main()
+    assert exit_.value.code == 1
+    assert "differs in team_fitness" in capsys.readouterr().out
