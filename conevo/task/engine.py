@@ -132,7 +132,7 @@ def _delta(torus, ax, ay, bx, by):
     """Offset from a to b (the shortest way round on a torus)."""
     dx = bx - ax
     dy = by - ay
-    if torus:
+    if torus:  # np.floor keeps a float: math.floor's integer would split a vector loop apart
         dx = dx - np.floor(dx + 0.5)
         dy = dy - np.floor(dy + 0.5)
     return dx, dy
