@@ -99,6 +99,10 @@ def generation_arguments(p: argparse.ArgumentParser) -> None:
     p.set_defaults(func=cmd_speed_generation)
 
 
+def _threads(n: int) -> str:
+    return "1 thread" if n == 1 else f"{n} threads"
+
+
 def cmd_speed_engine(args: argparse.Namespace) -> int:
     from conevo.task.throughput import engine_speed
 
@@ -108,7 +112,7 @@ def cmd_speed_engine(args: argparse.Namespace) -> int:
     if print_json(args, result):
         return 0
     print(f"engine     {result['robot_steps_per_s'] / 1e6:8.2f} M robot-steps/s "
-          f"({result['threads']} threads, compile/load {result['compile_s']:.1f} s)")
+          f"({_threads(result['threads'])}, compile/load {result['compile_s']:.1f} s)")
     print(f"reference  {result['reference_robot_steps_per_s'] / 1e6:8.3f} M robot-steps/s")
     print(f"speed-up   {result['speedup']:8.1f} x")
     print(f"network evaluations skipped: {100 * result['skipped_share']:.1f} %")
@@ -126,7 +130,7 @@ def cmd_speed_fixture(args: argparse.Namespace) -> int:
           f"{result['robots']} robots, {result['robot_steps'] / 1e6:.1f} M robot-steps")
     print(f"  ask     {result['ask_s']:8.2f} s")
     print(f"  engine  {result['engine_s']:8.2f} s ({result['robot_steps_per_s'] / 1e6:.2f} M "
-          f"robot-steps/s, {result['threads']} threads, {100 * result['skipped_share']:.1f} % "
+          f"robot-steps/s, {_threads(result['threads'])}, {100 * result['skipped_share']:.1f} % "
           "of network evaluations skipped)")
     print(f"  tell    {result['tell_s']:8.2f} s")
     print(f"  networks: {result['units_per_network']:.1f} units, "
