@@ -18,7 +18,13 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from conevo.experiments.run import evaluate_team, load_config, outcome_summary, stream
+from conevo.experiments.run import (
+    FINAL_EVALUATION_STREAM,
+    evaluate_team,
+    load_config,
+    outcome_summary,
+    stream,
+)
 from conevo.experiments.teamfile import load_team
 from conevo.storage import load_json
 
@@ -30,7 +36,7 @@ def check(folder: Path) -> tuple[str, str]:
         final = load_json(folder / "final.json")
         team = load_team(folder / "fittest_team.npz")
         out = evaluate_team(cfg, team.nets, team.rows, cfg.eval_lifetimes,
-                            stream(cfg.seed, 2))
+                            stream(cfg.seed, FINAL_EVALUATION_STREAM))
     except (ValueError, KeyError, OSError) as exc:
         return str(folder), f"unreadable: {exc}"
     got = outcome_summary(out, int(team.rows.size))

@@ -30,6 +30,7 @@ import numpy as np
 
 from conevo.analysis.specialization import team_behaviour
 from conevo.experiments.run import (
+    FINAL_EVALUATION_STREAM,
     FINAL_IDENTITY,
     finished_result,
     load_config,
@@ -74,7 +75,7 @@ def replay(run_dir: str | Path, gif: str | Path, seed: int | None = None,
     env = get_environment(cfg.env)
     if seed is None:
         scenes = draw_scenarios(cfg.task, env, cfg.max_robots, cfg.eval_lifetimes,
-                                stream(cfg.seed, 2))
+                                stream(cfg.seed, FINAL_EVALUATION_STREAM))
         scenes = Scenarios(scenes.robots[:1], scenes.blocks[:1], scenes.keys[:1])
     else:
         scenes = draw_scenarios(cfg.task, env, cfg.max_robots, 1, np.random.default_rng(seed))

@@ -103,6 +103,11 @@ def stream(seed: int, *key: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([seed, *key]))
 
 
+#: Stream number of a run's final evaluation (the lifetimes behind ``final.json``); a replay
+#: and a re-evaluation of the fittest team draw the same lifetimes from it.
+FINAL_EVALUATION_STREAM = 2
+
+
 def write_metrics(path: Path, rows: list[dict[str, Any]]) -> None:
     buf = io.StringIO()
     writer = csv.DictWriter(buf, fieldnames=METRICS, lineterminator="\n")
@@ -442,7 +447,8 @@ class Run:
         cfg = self.cfg
         nets, rows = self.method.team_of(strategy.best()) if fittest is None \
             else fittest.team()
-        out = evaluate_team(cfg, nets, rows, cfg.eval_lifetimes, stream(cfg.seed, 2))
+        out = evaluate_team(cfg, nets, rows, cfg.eval_lifetimes,
+                            stream(cfg.seed, FINAL_EVALUATION_STREAM))
         final = {
             "method": cfg.method, "env": cfg.env, "seed": cfg.seed, "profile": cfg.profile,
             "generations": cfg.generations, "team_size": int(rows.size),
